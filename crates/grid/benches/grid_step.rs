@@ -4,7 +4,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
-use trinav_grid::{workload::bench_inputs, GridConfig, GridMap, GridMode};
+use trinav_grid::{workload::BenchWorkload, GridConfig, GridMap, GridMode};
 
 fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("grid_step");
@@ -12,15 +12,11 @@ fn bench(c: &mut Criterion) {
         for mode in [GridMode::Faithful, GridMode::Fast] {
             let cfg = GridConfig { mode, ..GridConfig::with_resolution(n, sigma) };
             let mut map = GridMap::new(cfg.clone()).unwrap();
+            let mut flight = BenchWorkload::new(cfg.coverage_m);
             map.reset(0.0, 0.0, 0.0);
-            let mut t = 0usize;
             group.bench_function(format!("n{n}_sigma{sigma}_{mode:?}"), |b| {
                 b.iter(|| {
-                    t += 1;
-                    let ((x, y, yaw), beams, target) = bench_inputs(t % 4096, cfg.coverage_m);
-                    if t % 4096 == 0 {
-                        map.reset(x, y, yaw);
-                    }
+                    let ((x, y, yaw), beams, target) = flight.next_inputs();
                     map.step(x, y, yaw, &beams, Some(target));
                     black_box(map.features()[0]);
                 })

@@ -2,7 +2,7 @@
 //! CPU time independent of machine load):
 //! `cargo run --release -p trinav-grid --example grid_steps -- 128 16 faithful 20000`.
 
-use trinav_grid::{workload::bench_inputs, GridConfig, GridMap, GridMode};
+use trinav_grid::{workload::BenchWorkload, GridConfig, GridMap, GridMode};
 
 fn main() {
     let a: Vec<String> = std::env::args().collect();
@@ -14,11 +14,10 @@ fn main() {
     let mut map = GridMap::new(cfg.clone()).expect("valid config");
     let mut acc = 0.0f32;
     let t0 = std::time::Instant::now();
-    for t in 0..steps {
-        let ((x, y, yaw), beams, target) = bench_inputs(t % 4096, cfg.coverage_m);
-        if t % 4096 == 0 {
-            map.reset(x, y, yaw);
-        }
+    let mut flight = BenchWorkload::new(cfg.coverage_m);
+    map.reset(0.0, 0.0, 0.0);
+    for _ in 0..steps {
+        let ((x, y, yaw), beams, target) = flight.next_inputs();
         map.step(x, y, yaw, &beams, Some(target));
         acc += map.features()[0];
     }

@@ -25,6 +25,8 @@ pub(crate) struct Faithful {
     rho: f32,
     cur: Vec<f32>,
     next: Vec<f32>,
+    /// Column sums of the current block row during extraction (n floats).
+    colsum: Vec<f32>,
 }
 
 /// Integer j (in [0, n-1]) with lo < a + j b < hi, as an inclusive range (empty: lo > hi).
@@ -49,10 +51,90 @@ fn open_interval(a: f64, b: f64, lo: f64, hi: f64, n: usize) -> (i64, i64) {
     (start.max(0), end.min(n as i64 - 1))
 }
 
+/// floor for the moderate magnitudes of grid coordinates (|x| < 2^52): one truncating
+/// conversion instead of libm's bit manipulation (this sits on the update's run boundaries).
+#[inline]
+fn floor_f64(x: f64) -> f64 {
+    let t = (x as i64) as f64;
+    if t > x {
+        t - 1.0
+    } else {
+        t
+    }
+}
+
+/// For a line a + j b: the floor's step (+1, -1 or 0) at each crossing and the distance in j
+/// between crossings (infinite for b = 0).
+#[inline]
+fn step_of(b: f64) -> (f64, f64) {
+    if b > 0.0 {
+        (1.0, 1.0 / b)
+    } else if b < 0.0 {
+        (-1.0, -1.0 / b)
+    } else {
+        (0.0, f64::INFINITY)
+    }
+}
+
+/// First real j at which floor(a + j b) leaves `fl` (infinite for b = 0).
+#[inline]
+fn first_crossing(a: f64, b: f64, fl: f64) -> f64 {
+    if b > 0.0 {
+        (fl + 1.0 - a) / b
+    } else if b < 0.0 {
+        (fl - a) / b
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// One bilinear sample of the padded grid `cur` at p = (ax + jf bx, ay + jf by), times rho,
+/// flushed (the per-cell path of the update; indices clamped so it never panics).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn sample_cell(
+    cur: &[f32],
+    np: usize,
+    n: usize,
+    ax: f64,
+    ay: f64,
+    bx: f64,
+    by: f64,
+    jf: f64,
+    rho: f32,
+) -> f32 {
+    let px = (ax + jf * bx) as f32;
+    let py = (ay + jf * by) as f32;
+    let x0 = (px as usize).min(n);
+    let y0 = (py as usize).min(n);
+    let fx = px - x0 as f32;
+    let fy = py - y0 as f32;
+    let base = x0 * np + y0;
+    let a = cur[base];
+    let b = cur[base + 1];
+    let cc = cur[base + np];
+    let d = cur[base + np + 1];
+    let top = a + fy * (b - a);
+    let bot = cc + fy * (d - cc);
+    let o = rho * (top + fx * (bot - top));
+    if o.abs() < FLUSH {
+        0.0
+    } else {
+        o
+    }
+}
+
 impl Faithful {
     pub fn new(n: usize, f: f64, rho: f64) -> Self {
         let np = n + 2;
-        Faithful { n, f, rho: rho as f32, cur: vec![0.0; np * np], next: vec![0.0; np * np] }
+        Faithful {
+            n,
+            f,
+            rho: rho as f32,
+            cur: vec![0.0; np * np],
+            next: vec![0.0; np * np],
+            colsum: vec![0.0; n],
+        }
     }
 
     pub fn clear(&mut self) {
@@ -61,7 +143,120 @@ impl Faithful {
     }
 
     /// Algorithm 2: move G from pose `p0` to pose `p1` and decay by rho.
+    ///
+    /// Each output row samples the previous grid along a straight line (the preimage of the
+    /// row under the rigid motion). The row is cut into runs on which the bilinear cell
+    /// `(x0, y0)` advances exactly one column per output cell (`x0` constant, `y0 - j`
+    /// constant); on a run the four neighbours are four contiguous slices and the weights
+    /// are linear in j, so the loop vectorises. At most about `1 + |sin dpsi| n` runs per
+    /// row. Same result as [`Faithful::advance_reference`] up to float rounding (tested).
+    /// A run boundary costs one addition per crossing, nothing per cell.
     pub fn advance(&mut self, p0: Pose, p1: Pose) {
+        let n = self.n;
+        let np = n + 2;
+        let h = n as f64 / 2.0;
+        let f = self.f;
+        let (dx, dy) = (p1.x - p0.x, p1.y - p0.y);
+        let (s0, c0) = (libm::sin(p0.yaw), libm::cos(p0.yaw));
+        let tx = f * (c0 * dx + s0 * dy);
+        let ty = f * (-s0 * dx + c0 * dy);
+        let dpsi = p1.yaw - p0.yaw;
+        let (s, c) = (libm::sin(dpsi), libm::cos(dpsi));
+        let rho = self.rho;
+        let hi = (n + 1) as f64;
+        let cur = &self.cur;
+        let (bx, by) = (-s, c);
+        // y0 - j follows the line ay + j (by - 1), whose slope is tiny for small rotations.
+        // (by - 1 = -2 sin^2(dpsi / 2), without the cancellation.)
+        let sy = -2.0 * libm::sin(0.5 * dpsi) * libm::sin(0.5 * dpsi);
+        for i in 0..n {
+            let ui = i as f64 + 0.5 - h;
+            let v0 = 0.5 - h;
+            let ax = h + 0.5 + tx + c * ui - s * v0;
+            let ay = h + 0.5 + ty + s * ui + c * v0;
+            let (jx0, jx1) = open_interval(ax, bx, 0.0, hi, n);
+            let (jy0, jy1) = open_interval(ay, by, 0.0, hi, n);
+            let (j0, j1) = (jx0.max(jy0), jx1.min(jy1));
+            let row = &mut self.next[(i + 1) * np + 1..(i + 1) * np + 1 + n];
+            if j0 > j1 {
+                row.fill(0.0);
+                continue;
+            }
+            let (j0, j1) = (j0 as usize, j1 as usize);
+            row[..j0].fill(0.0);
+            row[j1 + 1..].fill(0.0);
+            // Runs: x0 = floor(ax + j bx) and off = floor(ay + j sy) are constant on each.
+            // The crossings of the next integer by either line are tracked incrementally
+            // (one addition per crossing), so a run boundary costs no floor or division.
+            let mut j = j0;
+            let mut x0 = floor_f64(ax + j0 as f64 * bx);
+            let mut off = floor_f64(ay + j0 as f64 * sy);
+            let (stepx, incx) = step_of(bx);
+            let (stepy, incy) = step_of(sy);
+            let mut nx = first_crossing(ax, bx, x0);
+            let mut ny = first_crossing(ay, sy, off);
+            while j <= j1 {
+                // The run holds the j' < min(nx, ny): e = ceil(min) - 1, at least j, at most
+                // j1. At a boundary rounding may put one cell in the neighbouring run; its
+                // weight is then outside [0, 1) by ~1e-12, a negligible extrapolation.
+                let est = nx.min(ny);
+                let e = if est < (j1 + 1) as f64 {
+                    ((-floor_f64(-est)) as i64 - 1).clamp(j as i64, j1 as i64) as usize
+                } else {
+                    j1
+                };
+                let len = e - j + 1;
+                let xr = x0 as i64;
+                let yc = j as i64 + off as i64;
+                // Index safety net: both rows and the columns yc ..= yc + len must lie in the
+                // padded grid. By construction of [j0, j1] they do; if rounding ever says
+                // otherwise, fall back to the per-cell sampler for this run.
+                if xr < 0 || xr > n as i64 || yc < 0 || yc + len as i64 > (np - 1) as i64 {
+                    for (k, out) in row[j..=e].iter_mut().enumerate() {
+                        *out = sample_cell(cur, np, n, ax, ay, bx, by, (j + k) as f64, rho);
+                    }
+                } else {
+                    let (xr, yc) = (xr as usize, yc as usize);
+                    let r0 = &cur[xr * np + yc..xr * np + yc + len + 1];
+                    let r1 = &cur[(xr + 1) * np + yc..(xr + 1) * np + yc + len + 1];
+                    let fx0 = (ax + j as f64 * bx - x0) as f32;
+                    let fy0 = (ay + j as f64 * sy - off) as f32;
+                    let (bxf, syf) = (bx as f32, sy as f32);
+                    let outs = &mut row[j..=e];
+                    for (k, (((out, (&a, &b)), &cc), &d)) in
+                        outs.iter_mut().zip(r0.iter().zip(&r0[1..])).zip(r1.iter()).zip(&r1[1..]).enumerate()
+                    {
+                        // i32 -> f32 converts in SIMD lanes; usize -> f32 does not.
+                        let kf = k as i32 as f32;
+                        let fx = fx0 + kf * bxf;
+                        let fy = fy0 + kf * syf;
+                        let top = a + fy * (b - a);
+                        let bot = cc + fy * (d - cc);
+                        let o = rho * (top + fx * (bot - top));
+                        // Flush what decayed below FLUSH: subnormal floats are ~100x slower.
+                        *out = if o.abs() < FLUSH { 0.0 } else { o };
+                    }
+                }
+                j = e + 1;
+                let jf = j as f64;
+                while nx <= jf {
+                    x0 += stepx;
+                    nx += incx;
+                }
+                while ny <= jf {
+                    off += stepy;
+                    ny += incy;
+                }
+            }
+        }
+        core::mem::swap(&mut self.cur, &mut self.next);
+    }
+
+    /// The per-cell form of [`Faithful::advance`]: one bilinear sample per cell, computed
+    /// independently. Slower (no vectorisation); kept as the reference the run-based form is
+    /// tested against.
+    #[cfg(test)]
+    pub fn advance_reference(&mut self, p0: Pose, p1: Pose) {
         let n = self.n;
         let np = n + 2;
         let h = n as f64 / 2.0;
@@ -153,20 +348,49 @@ impl Faithful {
         &self.cur[(i + 1) * np + 1..(i + 1) * np + 1 + self.n]
     }
 
-    /// Block-reduces G into `features` (m x m, row-major) and returns min, max, argmax.
-    pub fn extract(&self, m: usize, reduction: Reduction, features: &mut [f32]) -> GridStats {
+    /// Block-reduces G into `features` (m x m, row-major).
+    ///
+    /// Block means add rows into per-column sums (element-wise, so vectorised), then each
+    /// block's b column sums; a sequential sum over every cell would be latency-bound.
+    pub fn extract(&mut self, m: usize, reduction: Reduction, features: &mut [f32]) {
         let n = self.n;
+        let np = n + 2;
         let b = n / m;
-        features.fill(match reduction {
-            Reduction::Mean => 0.0,
-            Reduction::Max => f32::NEG_INFINITY,
-        });
+        for (bi, frow) in features.chunks_exact_mut(m).enumerate().take(m) {
+            let rows = (bi * b..bi * b + b).map(|i| &self.cur[(i + 1) * np + 1..(i + 1) * np + 1 + n]);
+            match reduction {
+                Reduction::Mean => {
+                    self.colsum.fill(0.0);
+                    for row in rows {
+                        for (acc, &v) in self.colsum.iter_mut().zip(row) {
+                            *acc += v;
+                        }
+                    }
+                    let inv = 1.0 / (b * b) as f32;
+                    for (fv, chunk) in frow.iter_mut().zip(self.colsum.chunks_exact(b)) {
+                        *fv = chunk.iter().sum::<f32>() * inv;
+                    }
+                }
+                Reduction::Max => {
+                    frow.fill(f32::NEG_INFINITY);
+                    for row in rows {
+                        for (fv, chunk) in frow.iter_mut().zip(row.chunks_exact(b)) {
+                            *fv = chunk.iter().fold(*fv, |a, &v| a.max(v));
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// min(G), max(G) and the body position of the (first, row-major) max cell.
+    pub fn stats(&self) -> GridStats {
+        let n = self.n;
         let mut mn = f32::INFINITY;
         let mut mx = f32::NEG_INFINITY;
         let mut arg = (0usize, 0usize);
         for i in 0..n {
             let row = self.row(i);
-            let frow = &mut features[(i / b) * m..(i / b) * m + m];
             let (rmin, rmax) =
                 row.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(a, z), &v| (a.min(v), z.max(v)));
             mn = mn.min(rmin);
@@ -175,22 +399,6 @@ impl Faithful {
                 let j = row.iter().position(|&v| v == rmax).unwrap_or(0);
                 arg = (i, j);
             }
-            match reduction {
-                Reduction::Mean => {
-                    for (fv, chunk) in frow.iter_mut().zip(row.chunks_exact(b)) {
-                        *fv += chunk.iter().sum::<f32>();
-                    }
-                }
-                Reduction::Max => {
-                    for (fv, chunk) in frow.iter_mut().zip(row.chunks_exact(b)) {
-                        *fv = chunk.iter().fold(*fv, |a, &v| a.max(v));
-                    }
-                }
-            }
-        }
-        if reduction == Reduction::Mean {
-            let inv = 1.0 / (b * b) as f32;
-            features.iter_mut().for_each(|v| *v *= inv);
         }
         let h = n as f64 / 2.0;
         GridStats {
@@ -208,6 +416,54 @@ impl Faithful {
     }
 
     pub fn bytes(&self) -> usize {
-        (self.cur.len() + self.next.len()) * core::mem::size_of::<f32>()
+        (self.cur.len() + self.next.len() + self.colsum.len()) * core::mem::size_of::<f32>()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// The run-based update equals the per-cell bilinear update up to float rounding (the
+    /// reference computes sample positions in f32: ~1e-5 cell at n = 256; random cells differ
+    /// by up to 2 per cell, a wrong index by O(1)), for
+    /// small (flight-like) and large rotations, both signs, and sub-cell and multi-cell moves.
+    #[test]
+    fn run_based_update_matches_per_cell_reference() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for &(n, f) in &[(32usize, 16.0f64), (128, 64.0), (256, 128.0)] {
+            for trial in 0..40 {
+                let mut a = Faithful::new(n, f, 0.95);
+                for v in a.cur.iter_mut() {
+                    *v = rng.random::<f32>() * 2.0 - 1.0;
+                }
+                // Keep the zero border the invariant requires.
+                let np = n + 2;
+                for k in 0..np {
+                    a.cur[k] = 0.0;
+                    a.cur[(np - 1) * np + k] = 0.0;
+                    a.cur[k * np] = 0.0;
+                    a.cur[k * np + np - 1] = 0.0;
+                }
+                let mut b = a.clone();
+                let big = trial % 4 == 3;
+                let dpsi = if big {
+                    (rng.random::<f64>() * 2.0 - 1.0) * 3.1
+                } else {
+                    (rng.random::<f64>() * 2.0 - 1.0) * 0.1
+                };
+                let step = if trial % 5 == 4 { 0.5 } else { 0.05 };
+                let yaw0 = rng.random::<f64>() * 6.28 - 3.14;
+                let p0 = Pose::new(rng.random::<f64>() * 4.0, rng.random::<f64>() * 4.0, yaw0);
+                let heading = yaw0 + rng.random::<f64>() * 0.2 - 0.1;
+                let p1 = Pose::new(p0.x + step * heading.cos(), p0.y + step * heading.sin(), yaw0 + dpsi);
+                a.advance(p0, p1);
+                b.advance_reference(p0, p1);
+                let worst = a.cur.iter().zip(&b.cur).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+                assert!(worst < 1e-4, "n {n} trial {trial} dpsi {dpsi}: max difference {worst}");
+            }
+        }
     }
 }

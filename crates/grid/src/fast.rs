@@ -279,9 +279,9 @@ impl Fast {
         (top + fx * (bot - top)) * self.scale as f32
     }
 
-    /// Features by sampling each block on a lattice of `stride` cells (midpoint rule), and
-    /// min / max / argmax over the store cells inside the square.
-    pub fn extract(&self, m: usize, reduction: Reduction, features: &mut [f32]) -> GridStats {
+    /// Features by sampling each block on a lattice of `stride` cells (midpoint rule).
+    /// min / max / argmax are [`Fast::stats`], computed only when asked for.
+    pub fn extract(&self, m: usize, reduction: Reduction, features: &mut [f32]) {
         let b = self.n / m;
         let st = self.stride;
         let per = b / st;
@@ -348,10 +348,10 @@ impl Fast {
             Reduction::Max => scale,
         };
         features.iter_mut().for_each(|v| *v *= norm);
-        self.stats()
     }
 
-    fn stats(&self) -> GridStats {
+    /// min / max / argmax over the store cells inside the square.
+    pub fn stats(&self) -> GridStats {
         let mut mn = f32::INFINITY;
         let mut mx = f32::NEG_INFINITY;
         let mut arg = (0i64, 0i64);

@@ -9,6 +9,7 @@ use crate::pose::Pose;
 use crate::types::{BeamSample, GridStats};
 use alloc::vec;
 use alloc::vec::Vec;
+use core::cell::Cell;
 
 #[derive(Debug, Clone)]
 enum Engine {
@@ -30,7 +31,9 @@ pub struct GridMap {
     kernel: MarkKernel,
     engine: Engine,
     features: Vec<f32>,
-    stats: GridStats,
+    /// min / max / argmax of G after the last step, computed on the first
+    /// [`GridMap::stats`] call (a planner that reads only the features never pays for it).
+    stats: Cell<Option<GridStats>>,
     pose: Option<Pose>,
 }
 
@@ -48,7 +51,7 @@ impl GridMap {
             features: vec![0.0; cfg.feature_len()],
             cfg,
             engine,
-            stats: GridStats::default(),
+            stats: Cell::new(Some(GridStats::default())),
             pose: None,
         })
     }
@@ -61,7 +64,7 @@ impl GridMap {
             Engine::Fast(g) => g.reset(p),
         }
         self.features.fill(0.0);
-        self.stats = GridStats::default();
+        self.stats.set(Some(GridStats::default()));
         self.pose = Some(p);
     }
 
@@ -97,10 +100,11 @@ impl GridMap {
             self.mark_body(p1, bx, by, Combine::MinNeg);
         }
         let m = self.cfg.reduce_to;
-        self.stats = match &self.engine {
+        match &mut self.engine {
             Engine::Faithful(g) => g.extract(m, self.cfg.reduction, &mut self.features),
             Engine::Fast(g) => g.extract(m, self.cfg.reduction, &mut self.features),
-        };
+        }
+        self.stats.set(None);
     }
 
     /// Body cell coordinates (continuous) of a body point in metres.
@@ -133,8 +137,17 @@ impl GridMap {
     }
 
     /// min(G), max(G) and the body position of the max cell, after the last step.
+    /// Computed on the first call after a step (one pass over G), then cached.
     pub fn stats(&self) -> GridStats {
-        self.stats
+        if let Some(st) = self.stats.get() {
+            return st;
+        }
+        let st = match &self.engine {
+            Engine::Faithful(g) => g.stats(),
+            Engine::Fast(g) => g.stats(),
+        };
+        self.stats.set(Some(st));
+        st
     }
 
     /// Writes G (n * n, row-major, i along body x) into `out[..n * n]`. Faithful mode copies

@@ -36,7 +36,9 @@ impl NavEnv {
             &probe.sensors.beams,
             probe.sensors.max_range,
         )
-        .map_err(|e| ConfigError::new("grid", e.to_string()))?;
+        .map_err(|e| ConfigError::new("grid", e.to_string()))?
+        // F(t) is weighted by c3; with c3 = 0 its grid pass is skipped.
+        .with_grid_stats(cfg.reward.c3 != 0.0);
         Ok(Self {
             obs_len: observer.obs_len(),
             observer,

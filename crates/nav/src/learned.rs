@@ -62,8 +62,10 @@ impl LearnedPlanner {
     ) -> Result<Self, LearnedError> {
         let meta = EnvMeta::from_json(policy.env_meta())?;
         meta.check(beams, max_range, grid)?;
+        // Inference needs only the features; the reward's min / max / argmax pass is skipped.
         let observer = Observer::new(meta.grid.clone(), beams, max_range)
-            .map_err(|e| LearnedError::Grid(e.to_string()))?;
+            .map_err(|e| LearnedError::Grid(e.to_string()))?
+            .with_grid_stats(false);
         if observer.obs_len() != meta.obs_len || policy.obs_dim() != meta.obs_len {
             return Err(MetaError::Mismatch {
                 field: "obs_len".into(),

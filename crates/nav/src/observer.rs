@@ -33,6 +33,9 @@ pub struct Observer {
     l_prev: f64,
     psi_prev: f64,
     half_diag_m: f64,
+    /// Whether [`Observer::observe`] reads min / max / argmax of G for the reward (one more
+    /// pass over the grid). The learned planner and rewards with c3 = 0 do not need them.
+    grid_stats: bool,
 }
 
 impl Observer {
@@ -58,7 +61,15 @@ impl Observer {
             l_prev: 0.0,
             psi_prev: 0.0,
             half_diag_m,
+            grid_stats: true,
         })
+    }
+
+    /// Whether to compute the reward's grid quantities (default true). When false the
+    /// returned [`GridTerm`] is the neutral one (min 0, max 0, d_obs 1), whose F(t) is 0.
+    pub fn with_grid_stats(mut self, on: bool) -> Self {
+        self.grid_stats = on;
+        self
     }
 
     /// Length of the state vector.
@@ -117,9 +128,13 @@ impl Observer {
                 }
                 g.step(pose.x, pose.y, pose.yaw, &self.samples, Some((target.x, target.y)));
                 write_map_state(out, g.features(), l, psi, self.l_prev, self.psi_prev);
-                let st = g.stats();
-                let d = st.argmax_body.0.hypot(st.argmax_body.1) / self.half_diag_m;
-                GridTerm { min: st.min as f64, max: st.max as f64, d_obs: d.clamp(0.0, 1.0) }
+                if self.grid_stats {
+                    let st = g.stats();
+                    let d = st.argmax_body.0.hypot(st.argmax_body.1) / self.half_diag_m;
+                    GridTerm { min: st.min as f64, max: st.max as f64, d_obs: d.clamp(0.0, 1.0) }
+                } else {
+                    GridTerm { min: 0.0, max: 0.0, d_obs: 1.0 }
+                }
             }
             None => {
                 write_nomap_state(

@@ -2,7 +2,7 @@
 //! mark, extraction) for the paper's three resolutions in both modes, on one core.
 
 use std::time::Instant;
-use trinav_grid::{workload::bench_inputs, GridConfig, GridMap, GridMode};
+use trinav_grid::{workload::BenchWorkload, GridConfig, GridMap, GridMode};
 
 /// Arguments of `trinav bench grid`.
 #[derive(clap::Args)]
@@ -23,12 +23,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         for mode in [GridMode::Faithful, GridMode::Fast] {
             let cfg = GridConfig { mode, ..GridConfig::with_resolution(n, sigma) };
             let mut map = GridMap::new(cfg.clone())?;
-            let ((x, y, yaw), _, _) = bench_inputs(0, cfg.coverage_m);
+            let mut flight = BenchWorkload::new(cfg.coverage_m);
+            let (x, y, yaw) = flight.pose();
             map.reset(x, y, yaw);
             let mut times = vec![0.0f64; steps];
             let warm = steps / 10;
             for t in 0..warm + steps {
-                let ((x, y, yaw), beams, target) = bench_inputs(t + 1, cfg.coverage_m);
+                let ((x, y, yaw), beams, target) = flight.next_inputs();
                 let t0 = Instant::now();
                 map.step(x, y, yaw, &beams, Some(target));
                 let dt = t0.elapsed().as_secs_f64() * 1e6;
