@@ -124,6 +124,58 @@ fn sample_cell(
     }
 }
 
+/// The rigid motion between two poses, as the preimage of G's rows: the centre of output
+/// cell (i, j) samples the previous grid at (ax_i + j bx, ay_i + j by), in padded
+/// cell-centre coordinates.
+#[derive(Debug, Clone, Copy)]
+struct Preimage {
+    n: usize,
+    h: f64,
+    /// Translation in the body frame at t, in cells.
+    tx: f64,
+    ty: f64,
+    /// sin and cos of the heading change.
+    s: f64,
+    c: f64,
+}
+
+impl Preimage {
+    fn new(n: usize, f: f64, p0: Pose, p1: Pose) -> Self {
+        let (dx, dy) = (p1.x - p0.x, p1.y - p0.y);
+        let (s0, c0) = (libm::sin(p0.yaw), libm::cos(p0.yaw));
+        let dpsi = p1.yaw - p0.yaw;
+        Preimage {
+            n,
+            h: n as f64 / 2.0,
+            tx: f * (c0 * dx + s0 * dy),
+            ty: f * (-s0 * dx + c0 * dy),
+            s: libm::sin(dpsi),
+            c: libm::cos(dpsi),
+        }
+    }
+
+    /// Direction (bx, by) of every row's preimage line.
+    fn direction(&self) -> (f64, f64) {
+        (-self.s, self.c)
+    }
+
+    /// Origin (ax, ay) of row i's line and the j range [j0, j1] whose samples fall strictly
+    /// inside the padded grid (None: the whole row samples outside, i.e. zeros).
+    /// p = (h + 0.5) + t + R(dpsi) * (i + 0.5 - h, j + 0.5 - h).
+    fn row(&self, i: usize) -> (f64, f64, Option<(usize, usize)>) {
+        let (h, s, c) = (self.h, self.s, self.c);
+        let ui = i as f64 + 0.5 - h;
+        let v0 = 0.5 - h;
+        let ax = h + 0.5 + self.tx + c * ui - s * v0;
+        let ay = h + 0.5 + self.ty + s * ui + c * v0;
+        let hi = (self.n + 1) as f64;
+        let (jx0, jx1) = open_interval(ax, -s, 0.0, hi, self.n);
+        let (jy0, jy1) = open_interval(ay, c, 0.0, hi, self.n);
+        let (j0, j1) = (jx0.max(jy0), jx1.min(jy1));
+        (ax, ay, (j0 <= j1).then_some((j0 as usize, j1 as usize)))
+    }
+}
+
 impl Faithful {
     pub fn new(n: usize, f: f64, rho: f64) -> Self {
         let np = n + 2;
@@ -151,38 +203,53 @@ impl Faithful {
     /// are linear in j, so the loop vectorises. At most about `1 + |sin dpsi| n` runs per
     /// row. Same result as [`Faithful::advance_reference`] up to float rounding (tested).
     /// A run boundary costs one addition per crossing, nothing per cell.
+    ///
+    /// On x86-64 CPUs with AVX2 (detected at run time, `std` feature) the same code is
+    /// compiled 8 lanes wide. The loop is element-wise IEEE arithmetic without FMA, so both
+    /// versions give bit-identical grids (tested).
     pub fn advance(&mut self, p0: Pose, p1: Pose) {
+        #[cfg(all(feature = "std", target_arch = "x86_64"))]
+        {
+            if std::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU supports AVX2 (checked just above).
+                unsafe { self.advance_avx2(p0, p1) };
+                return;
+            }
+        }
+        self.advance_portable(p0, p1);
+    }
+
+    /// [`Faithful::advance`] compiled with AVX2 enabled.
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    #[target_feature(enable = "avx2")]
+    unsafe fn advance_avx2(&mut self, p0: Pose, p1: Pose) {
+        self.advance_runs(p0, p1);
+    }
+
+    /// [`Faithful::advance`] for the compilation target's baseline instruction set.
+    fn advance_portable(&mut self, p0: Pose, p1: Pose) {
+        self.advance_runs(p0, p1);
+    }
+
+    #[inline(always)]
+    fn advance_runs(&mut self, p0: Pose, p1: Pose) {
         let n = self.n;
         let np = n + 2;
-        let h = n as f64 / 2.0;
-        let f = self.f;
-        let (dx, dy) = (p1.x - p0.x, p1.y - p0.y);
-        let (s0, c0) = (libm::sin(p0.yaw), libm::cos(p0.yaw));
-        let tx = f * (c0 * dx + s0 * dy);
-        let ty = f * (-s0 * dx + c0 * dy);
-        let dpsi = p1.yaw - p0.yaw;
-        let (s, c) = (libm::sin(dpsi), libm::cos(dpsi));
+        let pre = Preimage::new(n, self.f, p0, p1);
+        let (bx, by) = pre.direction();
         let rho = self.rho;
-        let hi = (n + 1) as f64;
         let cur = &self.cur;
-        let (bx, by) = (-s, c);
         // y0 - j follows the line ay + j (by - 1), whose slope is tiny for small rotations.
         // (by - 1 = -2 sin^2(dpsi / 2), without the cancellation.)
+        let dpsi = p1.yaw - p0.yaw;
         let sy = -2.0 * libm::sin(0.5 * dpsi) * libm::sin(0.5 * dpsi);
         for i in 0..n {
-            let ui = i as f64 + 0.5 - h;
-            let v0 = 0.5 - h;
-            let ax = h + 0.5 + tx + c * ui - s * v0;
-            let ay = h + 0.5 + ty + s * ui + c * v0;
-            let (jx0, jx1) = open_interval(ax, bx, 0.0, hi, n);
-            let (jy0, jy1) = open_interval(ay, by, 0.0, hi, n);
-            let (j0, j1) = (jx0.max(jy0), jx1.min(jy1));
+            let (ax, ay, span) = pre.row(i);
             let row = &mut self.next[(i + 1) * np + 1..(i + 1) * np + 1 + n];
-            if j0 > j1 {
+            let Some((j0, j1)) = span else {
                 row.fill(0.0);
                 continue;
-            }
-            let (j0, j1) = (j0 as usize, j1 as usize);
+            };
             row[..j0].fill(0.0);
             row[j1 + 1..].fill(0.0);
             // Runs: x0 = floor(ax + j bx) and off = floor(ay + j sy) are constant on each.
@@ -259,58 +326,16 @@ impl Faithful {
     pub fn advance_reference(&mut self, p0: Pose, p1: Pose) {
         let n = self.n;
         let np = n + 2;
-        let h = n as f64 / 2.0;
-        let f = self.f;
-        let (dx, dy) = (p1.x - p0.x, p1.y - p0.y);
-        let (s0, c0) = (libm::sin(p0.yaw), libm::cos(p0.yaw));
-        // Translation in the body frame at t, in cells.
-        let tx = f * (c0 * dx + s0 * dy);
-        let ty = f * (-s0 * dx + c0 * dy);
-        let dpsi = p1.yaw - p0.yaw;
-        let (s, c) = (libm::sin(dpsi), libm::cos(dpsi));
-        let rho = self.rho;
-        let hi = (n + 1) as f64;
-        let cur = &self.cur;
+        let pre = Preimage::new(n, self.f, p0, p1);
+        let (bx, by) = pre.direction();
         for i in 0..n {
-            // Preimage of the centre of cell (i, j) in padded, cell-centre coordinates:
-            // p = (h + 0.5) + t + R(dpsi) * (i + 0.5 - h, j + 0.5 - h).
-            let ui = i as f64 + 0.5 - h;
-            let v0 = 0.5 - h;
-            let ax = h + 0.5 + tx + c * ui - s * v0;
-            let ay = h + 0.5 + ty + s * ui + c * v0;
-            let (bx, by) = (-s, c);
-            let (jx0, jx1) = open_interval(ax, bx, 0.0, hi, n);
-            let (jy0, jy1) = open_interval(ay, by, 0.0, hi, n);
-            let (j0, j1) = (jx0.max(jy0), jx1.min(jy1));
+            let (ax, ay, span) = pre.row(i);
             let row = &mut self.next[(i + 1) * np + 1..(i + 1) * np + 1 + n];
-            if j0 > j1 {
-                row.fill(0.0);
-                continue;
-            }
-            let (j0, j1) = (j0 as usize, j1 as usize);
-            row[..j0].fill(0.0);
-            row[j1 + 1..].fill(0.0);
-            let (axf, ayf, bxf, byf) = (ax as f32, ay as f32, bx as f32, by as f32);
-            for (j, out) in row.iter_mut().enumerate().take(j1 + 1).skip(j0) {
-                let jf = j as f32;
-                let px = axf + jf * bxf;
-                let py = ayf + jf * byf;
-                // Saturating casts + clamp: indices stay inside the padded buffer whatever
-                // the rounding, so this never panics.
-                let x0 = (px as usize).min(n);
-                let y0 = (py as usize).min(n);
-                let fx = px - x0 as f32;
-                let fy = py - y0 as f32;
-                let base = x0 * np + y0;
-                let a = cur[base];
-                let b = cur[base + 1];
-                let cc = cur[base + np];
-                let d = cur[base + np + 1];
-                let top = a + fy * (b - a);
-                let bot = cc + fy * (d - cc);
-                let o = rho * (top + fx * (bot - top));
-                // Flush what decayed below FLUSH: subnormal floats are ~100x slower on x86.
-                *out = if o.abs() < FLUSH { 0.0 } else { o };
+            row.fill(0.0);
+            if let Some((j0, j1)) = span {
+                for (j, out) in row.iter_mut().enumerate().take(j1 + 1).skip(j0) {
+                    *out = sample_cell(&self.cur, np, n, ax, ay, bx, by, j as f64, self.rho);
+                }
             }
         }
         core::mem::swap(&mut self.cur, &mut self.next);
@@ -426,6 +451,34 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
+    /// The AVX2 build of the update gives bit-identical grids to the portable build.
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    #[test]
+    fn avx2_update_is_bit_identical_to_portable() {
+        if !std::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let n = 128;
+        let mut a = Faithful::new(n, 64.0, 0.95);
+        for i in 0..n {
+            for j in 0..n {
+                a.cur[(i + 1) * (n + 2) + j + 1] = rng.random::<f32>() * 2.0 - 1.0;
+            }
+        }
+        let mut b = a.clone();
+        let mut p0 = Pose::new(0.0, 0.0, 0.0);
+        for k in 0..50 {
+            let yaw = p0.yaw + (rng.random::<f64>() * 2.0 - 1.0) * 0.1;
+            let p1 = Pose::new(p0.x + 0.05 * yaw.cos(), p0.y + 0.05 * yaw.sin(), yaw);
+            // SAFETY: AVX2 support checked above.
+            unsafe { a.advance_avx2(p0, p1) };
+            b.advance_portable(p0, p1);
+            assert!(a.cur.iter().zip(&b.cur).all(|(x, y)| x.to_bits() == y.to_bits()), "step {k}");
+            p0 = p1;
+        }
+    }
+
     /// The run-based update equals the per-cell bilinear update up to float rounding (the
     /// reference computes sample positions in f32: ~1e-5 cell at n = 256; random cells differ
     /// by up to 2 per cell, a wrong index by O(1)), for
@@ -455,7 +508,7 @@ mod tests {
                     (rng.random::<f64>() * 2.0 - 1.0) * 0.1
                 };
                 let step = if trial % 5 == 4 { 0.5 } else { 0.05 };
-                let yaw0 = rng.random::<f64>() * 6.28 - 3.14;
+                let yaw0 = (rng.random::<f64>() * 2.0 - 1.0) * core::f64::consts::PI;
                 let p0 = Pose::new(rng.random::<f64>() * 4.0, rng.random::<f64>() * 4.0, yaw0);
                 let heading = yaw0 + rng.random::<f64>() * 0.2 - 0.1;
                 let p1 = Pose::new(p0.x + step * heading.cos(), p0.y + step * heading.sin(), yaw0 + dpsi);
