@@ -7,3 +7,4 @@ pub mod reproduce;
 pub mod scenario;
 pub mod simulate;
 pub mod train;
+pub mod world;

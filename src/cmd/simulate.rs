@@ -5,28 +5,15 @@ use anyhow::Context;
 use std::path::PathBuf;
 use trinav_core::Planner;
 use trinav_sim::{
-    paper_cell, run_episode_with, training_world, write_trace, DynamicsKind, EpisodeOptions, Level, Scenario,
-    Sim, SimOptions, SuiteSize, TraceHeader,
+    run_episode_with, write_trace, DynamicsKind, EpisodeOptions, Scenario, Sim, SimOptions, TraceHeader,
 };
 
 /// Arguments of `trinav simulate`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Scenario TOML file.
-    #[arg(long, conflicts_with_all = ["suite", "training"])]
-    pub scenario: Option<PathBuf>,
-    /// Use a generated suite cell instead of a file (only `paper`).
-    #[arg(long, value_parser = ["paper"])]
-    pub suite: Option<String>,
-    /// Use the training world instead of a file.
-    #[arg(long)]
-    pub training: bool,
-    /// Suite size: 5 or 20 (m).
-    #[arg(long, default_value = "20")]
-    pub size: SuiteSize,
-    /// Suite level: none, low, moderate, high.
-    #[arg(long, default_value = "high")]
-    pub level: Level,
+    /// The world: --scenario FILE, --suite paper, or --training.
+    #[command(flatten)]
+    pub world: super::world::WorldArgs,
     /// Seed: the layout seed of a generated world and, unless --noise-seed is given, the
     /// sensor-noise seed.
     #[arg(long, default_value_t = 0)]
@@ -71,17 +58,7 @@ pub fn make_planner(name: &str, scenario: &Scenario, _seed: u64) -> anyhow::Resu
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let sc = if let Some(p) = &args.scenario {
-        Scenario::load(p)?
-    } else if args.training {
-        training_world(args.seed)
-    } else if args.suite.is_some() {
-        paper_cell(args.size, args.level, args.seed)
-    } else {
-        anyhow::bail!(
-            "choose a world: --scenario FILE, --suite paper (with --size, --level, --seed), or --training"
-        );
-    };
+    let sc = args.world.load(args.seed)?;
     let seed = args.noise_seed.unwrap_or(args.seed);
     let opts = SimOptions { dynamics: args.dynamics, sensor_noise: args.noise == "on", seed };
     let mut sim = Sim::new(&sc, args.target, &opts)?;

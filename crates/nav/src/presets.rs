@@ -20,10 +20,16 @@
 //!   `world = { kind = "paper-training" }` restores the paper's world;
 //! - terminal reward R_bar = 50 (the paper does not state it; SPEC's default is 10): with
 //!   10, a collision costs about as much as ten steps of shaping penalty while detouring,
-//!   and at 300k steps the policy reached 33 % on 20 x 20 high against 65 % with 50.
+//!   and at 300k steps the policy reached 33 % on 20 x 20 high against 65 % with 50;
+//! - map presets: grid coverage 4 x 4 m (one of the paper's ablation values) instead of its
+//!   default 2 x 2 m, with n = 128 and sigma = 16 cells kept (so 32 cells/m and a 0.5 m
+//!   spread). A 2 m grid shows nothing beyond 1 m, which at 0.5 m/s and a 0.5 m turning
+//!   radius is too late to turn: 1M steps, seed 1, 96 episodes per cell, coverage 2 m gave
+//!   6 % (5 x 5 high) / 44 % (20 x 20 high), coverage 4 m gave 30 % / 68 %.
 
 use crate::config::{NavEnvConfig, WorldDistribution};
 use crate::reward::RewardConfig;
+use trinav_grid::GridConfig;
 use trinav_planners::SShapeConfig;
 use trinav_ppo::PpoConfig;
 use trinav_sim::{Level, SuiteSize};
@@ -53,6 +59,9 @@ pub struct Preset {
 /// Names of all presets.
 pub const PRESET_NAMES: [&str; 4] = ["paper-standard", "paper-enhanced", "paper-nomap", "paper-nomap-sshape"];
 
+/// Grid coverage of the map presets (m): the paper's ablation value 4, not its default 2.
+pub const MAP_COVERAGE_M: f64 = 4.0;
+
 /// The long budget used for the shipped policies.
 pub const LONG_STEPS: u64 = 1_000_000;
 
@@ -68,6 +77,8 @@ pub fn preset(name: &str) -> Option<Preset> {
         ..NavEnvConfig::default()
     };
     let sshape = Some(SShapeConfig::default());
+    // Map presets: 4 x 4 m coverage (see the module documentation).
+    let grid = GridConfig { coverage_m: MAP_COVERAGE_M, ..GridConfig::default() };
     let (method, use_map, s) = match name {
         "paper-standard" => ("PPO-WithMap-NoSshape", true, None),
         "paper-enhanced" => ("PPO-WithMap-WithSshape", true, sshape),
@@ -79,7 +90,7 @@ pub fn preset(name: &str) -> Option<Preset> {
     Some(Preset {
         name,
         method,
-        env: NavEnvConfig { use_map, sshape: s, ..base },
+        env: NavEnvConfig { use_map, sshape: s, grid, ..base },
         ppo: PpoConfig::paper(),
         execution_sshape: s,
         long_steps: LONG_STEPS,

@@ -20,7 +20,10 @@ pub struct Variant {
     pub table: &'static str,
     /// The row's parameter as the paper prints it.
     pub param_label: &'static str,
-    /// The paper's default row (evaluated with the shipped `paper-standard` policy).
+    /// The row whose configuration is the shipped `paper-standard` preset's (evaluated with
+    /// the shipped policy). This is the paper's default row in every table except grid
+    /// coverage, where the preset uses 4 x 4 m (docs/training.md) and the paper's 2 x 2 m
+    /// row is trained as a variant.
     pub is_default: bool,
     /// The environment the variant trains in.
     pub env: NavEnvConfig,
@@ -37,7 +40,9 @@ pub fn variants() -> Vec<Variant> {
     let base = base_preset().env;
     let mut v = Vec::new();
     let mut push =
-        |table: &'static str, label: &'static str, is_default: bool, id: String, env: NavEnvConfig| {
+        |table: &'static str, label: &'static str, _paper_default: bool, id: String, env: NavEnvConfig| {
+            // Default = the shipped configuration, decided by value, not by the paper's flag.
+            let is_default = env == base;
             let id = if is_default { "default".to_string() } else { id };
             v.push(Variant { id, table, param_label: label, is_default, env });
         };
@@ -102,9 +107,12 @@ pub fn variants() -> Vec<Variant> {
     }
     for r in paper::REWARD_ABLATION.rows {
         let mut e = base.clone();
-        e.reward.c1 = r.param.c1;
-        e.reward.c2 = r.param.c2;
-        e.reward.c3 = r.param.c3;
+        // The paper prints its default (1/3, 1/3, 1/3) as 0.33: keep the preset's exact thirds.
+        if !r.is_default {
+            e.reward.c1 = r.param.c1;
+            e.reward.c2 = r.param.c2;
+            e.reward.c3 = r.param.c3;
+        }
         push(
             paper::REWARD_ABLATION.info.label,
             r.param_label,
@@ -298,11 +306,18 @@ mod tests {
         let rows: usize = paper::ablation_tables().iter().take(7).map(|t| t.rows.len()).sum();
         assert_eq!(v.len(), rows);
         let t = trainable_variants();
-        assert_eq!(t.len(), 14);
+        assert_eq!(t.len(), 14, "{:?}", t.iter().map(|x| &x.id).collect::<Vec<_>>());
         let mut ids: Vec<_> = t.iter().map(|v| v.id.clone()).collect();
         ids.sort();
         ids.dedup();
         assert_eq!(ids.len(), 14);
+        // Coverage: the shipped preset's 4 m is the default row; the paper's 2 m is trained.
+        assert!(ids.iter().any(|i| i == "coverage-2") && !ids.iter().any(|i| i == "coverage-4"));
+        let cov_default = v
+            .iter()
+            .find(|x| x.table == paper::COVERAGE_ABLATION.info.label && x.is_default)
+            .expect("a default coverage row");
+        assert_eq!(cov_default.env.grid.coverage_m, trinav_nav::presets::MAP_COVERAGE_M);
         for x in &t {
             assert!(x.env.validate().is_ok(), "{}", x.id);
             assert_ne!(x.env, base_preset().env, "{}", x.id);
