@@ -30,15 +30,15 @@ pub(crate) struct Faithful {
 }
 
 /// Integer j (in [0, n-1]) with lo < a + j b < hi, as an inclusive range (empty: lo > hi).
-fn open_interval(a: f64, b: f64, lo: f64, hi: f64, n: usize) -> (i64, i64) {
-    let (jmin, jmax) = if b.abs() < 1e-12 {
+fn open_interval(a: f64, b: Slope, lo: f64, hi: f64, n: usize) -> (i64, i64) {
+    let (jmin, jmax) = if b.b.abs() < 1e-12 {
         if a > lo && a < hi {
             (f64::NEG_INFINITY, f64::INFINITY)
         } else {
             return (1, 0);
         }
     } else {
-        let (p, q) = ((lo - a) / b, (hi - a) / b);
+        let (p, q) = ((lo - a) * b.inv, (hi - a) * b.inv);
         if p < q {
             (p, q)
         } else {
@@ -46,45 +46,23 @@ fn open_interval(a: f64, b: f64, lo: f64, hi: f64, n: usize) -> (i64, i64) {
         }
     };
     // Strict inequalities, shrunk by a hair so rounding never leaves the padded grid.
-    let start = libm::floor(jmin + 1e-7) as i64 + 1;
-    let end = libm::ceil(jmax - 1e-7) as i64 - 1;
+    let start = floor_f64(jmin + 1e-7) as i64 + 1;
+    let end = -floor_f64(-(jmax - 1e-7)) as i64 - 1;
     (start.max(0), end.min(n as i64 - 1))
 }
 
-/// floor for the moderate magnitudes of grid coordinates (|x| < 2^52): one truncating
-/// conversion instead of libm's bit manipulation (this sits on the update's run boundaries).
-#[inline]
+/// floor. With `std` this is the compiler's floor (one `roundsd` where SSE4.1 is enabled,
+/// as in the AVX2 build of the update; glibc's `floor` otherwise); the `no_std` build uses
+/// libm's software floor.
+#[inline(always)]
 fn floor_f64(x: f64) -> f64 {
-    let t = (x as i64) as f64;
-    if t > x {
-        t - 1.0
-    } else {
-        t
+    #[cfg(feature = "std")]
+    {
+        x.floor()
     }
-}
-
-/// For a line a + j b: the floor's step (+1, -1 or 0) at each crossing and the distance in j
-/// between crossings (infinite for b = 0).
-#[inline]
-fn step_of(b: f64) -> (f64, f64) {
-    if b > 0.0 {
-        (1.0, 1.0 / b)
-    } else if b < 0.0 {
-        (-1.0, -1.0 / b)
-    } else {
-        (0.0, f64::INFINITY)
-    }
-}
-
-/// First real j at which floor(a + j b) leaves `fl` (infinite for b = 0).
-#[inline]
-fn first_crossing(a: f64, b: f64, fl: f64) -> f64 {
-    if b > 0.0 {
-        (fl + 1.0 - a) / b
-    } else if b < 0.0 {
-        (fl - a) / b
-    } else {
-        f64::INFINITY
+    #[cfg(not(feature = "std"))]
+    {
+        libm::floor(x)
     }
 }
 
@@ -137,6 +115,22 @@ struct Preimage {
     /// sin and cos of the heading change.
     s: f64,
     c: f64,
+    slope_x: Slope,
+    slope_y: Slope,
+}
+
+/// The j range where lo < a + j b < hi for every row shares b, so its reciprocal is
+/// computed once per step.
+#[derive(Debug, Clone, Copy)]
+struct Slope {
+    b: f64,
+    inv: f64,
+}
+
+impl Slope {
+    fn new(b: f64) -> Self {
+        Slope { b, inv: if b.abs() < 1e-12 { 0.0 } else { 1.0 / b } }
+    }
 }
 
 impl Preimage {
@@ -144,13 +138,16 @@ impl Preimage {
         let (dx, dy) = (p1.x - p0.x, p1.y - p0.y);
         let (s0, c0) = (libm::sin(p0.yaw), libm::cos(p0.yaw));
         let dpsi = p1.yaw - p0.yaw;
+        let (s, c) = (libm::sin(dpsi), libm::cos(dpsi));
         Preimage {
             n,
             h: n as f64 / 2.0,
             tx: f * (c0 * dx + s0 * dy),
             ty: f * (-s0 * dx + c0 * dy),
-            s: libm::sin(dpsi),
-            c: libm::cos(dpsi),
+            s,
+            c,
+            slope_x: Slope::new(-s),
+            slope_y: Slope::new(c),
         }
     }
 
@@ -169,8 +166,8 @@ impl Preimage {
         let ax = h + 0.5 + self.tx + c * ui - s * v0;
         let ay = h + 0.5 + self.ty + s * ui + c * v0;
         let hi = (self.n + 1) as f64;
-        let (jx0, jx1) = open_interval(ax, -s, 0.0, hi, self.n);
-        let (jy0, jy1) = open_interval(ay, c, 0.0, hi, self.n);
+        let (jx0, jx1) = open_interval(ax, self.slope_x, 0.0, hi, self.n);
+        let (jy0, jy1) = open_interval(ay, self.slope_y, 0.0, hi, self.n);
         let (j0, j1) = (jx0.max(jy0), jx1.min(jy1));
         (ax, ay, (j0 <= j1).then_some((j0 as usize, j1 as usize)))
     }
@@ -197,15 +194,17 @@ impl Faithful {
     /// Algorithm 2: move G from pose `p0` to pose `p1` and decay by rho.
     ///
     /// Each output row samples the previous grid along a straight line (the preimage of the
-    /// row under the rigid motion). The row is cut into runs on which the bilinear cell
-    /// `(x0, y0)` advances exactly one column per output cell (`x0` constant, `y0 - j`
-    /// constant); on a run the four neighbours are four contiguous slices and the weights
-    /// are linear in j, so the loop vectorises. At most about `1 + |sin dpsi| n` runs per
-    /// row. Same result as [`Faithful::advance_reference`] up to float rounding (tested).
-    /// A run boundary costs one addition per crossing, nothing per cell.
+    /// row under the rigid motion). The row is cut into chunks along which the bilinear
+    /// column advances exactly one per cell (`y0 - j` constant; it changes at most once per
+    /// row for small rotations) and the bilinear row takes at most two values (`x0` in
+    /// {xb, xb + 1}, i.e. up to the second crossing of an integer by x: about `2 / |sin
+    /// dpsi|` cells, the whole row for small turns). A chunk reads three source rows as
+    /// contiguous slices, interpolates each along y and picks the pair per cell, so there are
+    /// no gathers and the loop vectorises. Border chunks use the per-cell sampler. Same
+    /// result as [`Faithful::advance_reference`] up to float rounding (tested).
     ///
     /// On x86-64 CPUs with AVX2 (detected at run time, `std` feature) the same code is
-    /// compiled 8 lanes wide. The loop is element-wise IEEE arithmetic without FMA, so both
+    /// compiled 8 lanes wide. It is element-wise IEEE arithmetic without FMA, so both
     /// versions give bit-identical grids (tested).
     pub fn advance(&mut self, p0: Pose, p1: Pose) {
         #[cfg(all(feature = "std", target_arch = "x86_64"))]
@@ -223,16 +222,16 @@ impl Faithful {
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
     #[target_feature(enable = "avx2")]
     unsafe fn advance_avx2(&mut self, p0: Pose, p1: Pose) {
-        self.advance_runs(p0, p1);
+        self.advance_chunks(p0, p1);
     }
 
     /// [`Faithful::advance`] for the compilation target's baseline instruction set.
     fn advance_portable(&mut self, p0: Pose, p1: Pose) {
-        self.advance_runs(p0, p1);
+        self.advance_chunks(p0, p1);
     }
 
     #[inline(always)]
-    fn advance_runs(&mut self, p0: Pose, p1: Pose) {
+    fn advance_chunks(&mut self, p0: Pose, p1: Pose) {
         let n = self.n;
         let np = n + 2;
         let pre = Preimage::new(n, self.f, p0, p1);
@@ -243,6 +242,7 @@ impl Faithful {
         // (by - 1 = -2 sin^2(dpsi / 2), without the cancellation.)
         let dpsi = p1.yaw - p0.yaw;
         let sy = -2.0 * libm::sin(0.5 * dpsi) * libm::sin(0.5 * dpsi);
+        let (bxf, syf) = (bx as f32, sy as f32);
         for i in 0..n {
             let (ax, ay, span) = pre.row(i);
             let row = &mut self.next[(i + 1) * np + 1..(i + 1) * np + 1 + n];
@@ -252,68 +252,72 @@ impl Faithful {
             };
             row[..j0].fill(0.0);
             row[j1 + 1..].fill(0.0);
-            // Runs: x0 = floor(ax + j bx) and off = floor(ay + j sy) are constant on each.
-            // The crossings of the next integer by either line are tracked incrementally
-            // (one addition per crossing), so a run boundary costs no floor or division.
             let mut j = j0;
-            let mut x0 = floor_f64(ax + j0 as f64 * bx);
-            let mut off = floor_f64(ay + j0 as f64 * sy);
-            let (stepx, incx) = step_of(bx);
-            let (stepy, incy) = step_of(sy);
-            let mut nx = first_crossing(ax, bx, x0);
-            let mut ny = first_crossing(ay, sy, off);
             while j <= j1 {
-                // The run holds the j' < min(nx, ny): e = ceil(min) - 1, at least j, at most
-                // j1. At a boundary rounding may put one cell in the neighbouring run; its
-                // weight is then outside [0, 1) by ~1e-12, a negligible extrapolation.
-                let est = nx.min(ny);
-                let e = if est < (j1 + 1) as f64 {
-                    ((-floor_f64(-est)) as i64 - 1).clamp(j as i64, j1 as i64) as usize
+                let jf = j as f64;
+                let px = ax + jf * bx;
+                let off = floor_f64(ay + jf * sy);
+                // Rows xb, xb + 1, xb + 2 serve the chunk while px stays in [xb, xb + 2): up to
+                // the second crossing of an integer by x, and while y0 - j stays `off`.
+                let (xb, x_end) = if bx > 0.0 {
+                    let xb = floor_f64(px);
+                    (xb, (xb + 2.0 - ax) / bx)
+                } else if bx < 0.0 {
+                    let xb = floor_f64(px) - 1.0;
+                    (xb, (xb - ax) / bx)
+                } else {
+                    (floor_f64(px), f64::INFINITY)
+                };
+                let y_end = if sy < 0.0 { (off - ay) / sy } else { f64::INFINITY };
+                // The chunk holds the j' < min(x_end, y_end): e = ceil(min) - 1, in [j, j1].
+                // At its end rounding may admit one cell whose weight is off by ~1e-12.
+                let lim = x_end.min(y_end);
+                let e = if lim < (j1 + 1) as f64 {
+                    ((-floor_f64(-lim)) as i64 - 1).clamp(j as i64, j1 as i64) as usize
                 } else {
                     j1
                 };
                 let len = e - j + 1;
-                let xr = x0 as i64;
-                let yc = j as i64 + off as i64;
-                // Index safety net: both rows and the columns yc ..= yc + len must lie in the
-                // padded grid. By construction of [j0, j1] they do; if rounding ever says
-                // otherwise, fall back to the per-cell sampler for this run.
-                if xr < 0 || xr > n as i64 || yc < 0 || yc + len as i64 > (np - 1) as i64 {
+                let (xr, yc) = (xb as i64, j as i64 + off as i64);
+                // Index safety net: rows xb ..= xb + 2 and columns yc ..= yc + len must lie
+                // in the padded grid; at the far borders fall back to the per-cell sampler.
+                if xr < 0 || xr + 2 > (np - 1) as i64 || yc < 0 || yc + len as i64 > (np - 1) as i64 {
                     for (k, out) in row[j..=e].iter_mut().enumerate() {
                         *out = sample_cell(cur, np, n, ax, ay, bx, by, (j + k) as f64, rho);
                     }
-                } else {
-                    let (xr, yc) = (xr as usize, yc as usize);
-                    let r0 = &cur[xr * np + yc..xr * np + yc + len + 1];
-                    let r1 = &cur[(xr + 1) * np + yc..(xr + 1) * np + yc + len + 1];
-                    let fx0 = (ax + j as f64 * bx - x0) as f32;
-                    let fy0 = (ay + j as f64 * sy - off) as f32;
-                    let (bxf, syf) = (bx as f32, sy as f32);
-                    let outs = &mut row[j..=e];
-                    for (k, (((out, (&a, &b)), &cc), &d)) in
-                        outs.iter_mut().zip(r0.iter().zip(&r0[1..])).zip(r1.iter()).zip(&r1[1..]).enumerate()
-                    {
-                        // i32 -> f32 converts in SIMD lanes; usize -> f32 does not.
-                        let kf = k as i32 as f32;
-                        let fx = fx0 + kf * bxf;
-                        let fy = fy0 + kf * syf;
-                        let top = a + fy * (b - a);
-                        let bot = cc + fy * (d - cc);
-                        let o = rho * (top + fx * (bot - top));
-                        // Flush what decayed below FLUSH: subnormal floats are ~100x slower.
-                        *out = if o.abs() < FLUSH { 0.0 } else { o };
-                    }
+                    j = e + 1;
+                    continue;
+                }
+                let b0 = xr as usize * np + yc as usize;
+                let r0 = &cur[b0..b0 + len + 1];
+                let r1 = &cur[b0 + np..b0 + np + len + 1];
+                let r2 = &cur[b0 + 2 * np..b0 + 2 * np + len + 1];
+                let fx0 = (px - xb) as f32;
+                let fy0 = (ay + jf * sy - off) as f32;
+                for (k, (((out, (&a0, &b0)), (&a1, &b1)), (&a2, &b2))) in row[j..=e]
+                    .iter_mut()
+                    .zip(r0.iter().zip(&r0[1..]))
+                    .zip(r1.iter().zip(&r1[1..]))
+                    .zip(r2.iter().zip(&r2[1..]))
+                    .enumerate()
+                {
+                    // i32 -> f32 converts in SIMD lanes; usize -> f32 does not.
+                    let kf = k as i32 as f32;
+                    let fx = fx0 + kf * bxf;
+                    let fy = fy0 + kf * syf;
+                    let t0 = a0 + fy * (b0 - a0);
+                    let t1 = a1 + fy * (b1 - a1);
+                    let t2 = a2 + fy * (b2 - a2);
+                    // Cells past the crossing interpolate between rows xb + 1 and xb + 2.
+                    let hi = fx >= 1.0;
+                    let u = if hi { t1 } else { t0 };
+                    let w = if hi { t2 } else { t1 };
+                    let f = if hi { fx - 1.0 } else { fx };
+                    let v = rho * (u + f * (w - u));
+                    // Flush what decayed below FLUSH: subnormal floats are ~100x slower.
+                    *out = if v.abs() < FLUSH { 0.0 } else { v };
                 }
                 j = e + 1;
-                let jf = j as f64;
-                while nx <= jf {
-                    x0 += stepx;
-                    nx += incx;
-                }
-                while ny <= jf {
-                    off += stepy;
-                    ny += incy;
-                }
             }
         }
         core::mem::swap(&mut self.cur, &mut self.next);

@@ -1,11 +1,15 @@
 //! Training presets: the paper's four variants.
 //!
-//! | preset | map | S-shape | inputs |
-//! |---|---|---|---|
-//! | `paper-standard` | yes | no | 68 |
-//! | `paper-enhanced` | yes | yes | 68 |
-//! | `paper-nomap` | no | no | 10 |
-//! | `paper-nomap-sshape` | no | yes | 10 |
+//! | preset | map | S-shape in training | S-shape at execution | inputs |
+//! |---|---|---|---|---|
+//! | `paper-standard` | yes (4 x 4 m) | no | no | 68 |
+//! | `paper-enhanced` | yes (4 x 4 m) | no | yes | 68 |
+//! | `paper-nomap` | no | no | no | 10 |
+//! | `paper-nomap-sshape` | no | yes | yes | 10 |
+//!
+//! `paper-enhanced` therefore trains exactly as `paper-standard` (same seed, same weights):
+//! the two shipped map policies differ only by the S-shape wrapper, so the tables'
+//! difference between them is the S-shape's effect alone.
 //!
 //! Every preset uses the paper's PPO settings (SPEC section 9). Two budgets: the paper's
 //! 55,296 steps, and our longer default (see [`Preset::long_steps`]) with which the shipped
@@ -79,21 +83,51 @@ pub fn preset(name: &str) -> Option<Preset> {
     let sshape = Some(SShapeConfig::default());
     // Map presets: 4 x 4 m coverage (see the module documentation).
     let grid = GridConfig { coverage_m: MAP_COVERAGE_M, ..GridConfig::default() };
-    let (method, use_map, s) = match name {
-        "paper-standard" => ("PPO-WithMap-NoSshape", true, None),
-        "paper-enhanced" => ("PPO-WithMap-WithSshape", true, sshape),
-        "paper-nomap" => ("PPO-NoMap-NoSshape", false, None),
-        "paper-nomap-sshape" => ("PPO-NoMap-WithSshape", false, sshape),
+    // (method, map, S-shape in training, S-shape at execution). Where S-shape is applied was
+    // decided by measurement per variant (docs/training.md): with the map, training with it
+    // gave 8 % / 37 % (5 x 5 / 20 x 20 high) against 30 % / 62 % when it is added only at
+    // execution; without the map, training with it is better (33 % / 60 % vs 28 % / 44 %).
+    let (method, use_map, s_train, s_exec) = match name {
+        "paper-standard" => ("PPO-WithMap-NoSshape", true, None, None),
+        "paper-enhanced" => ("PPO-WithMap-WithSshape", true, None, sshape),
+        "paper-nomap" => ("PPO-NoMap-NoSshape", false, None, None),
+        "paper-nomap-sshape" => ("PPO-NoMap-WithSshape", false, sshape, sshape),
         _ => return None,
     };
     let name = PRESET_NAMES.iter().find(|n| **n == name).copied()?;
     Some(Preset {
         name,
         method,
-        env: NavEnvConfig { use_map, sshape: s, grid, ..base },
+        env: NavEnvConfig { use_map, sshape: s_train, grid, ..base },
         ppo: PpoConfig::paper(),
-        execution_sshape: s,
+        execution_sshape: s_exec,
         long_steps: LONG_STEPS,
         seed: 1,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_are_valid_and_differ_as_documented() {
+        for name in PRESET_NAMES {
+            let p = preset(name).unwrap();
+            p.env.validate().unwrap();
+            assert_eq!(p.name, name);
+        }
+        assert!(preset("paper-bogus").is_none());
+        let std = preset("paper-standard").unwrap();
+        let enh = preset("paper-enhanced").unwrap();
+        let nomap_s = preset("paper-nomap-sshape").unwrap();
+        assert_eq!(std.env.grid.coverage_m, MAP_COVERAGE_M);
+        assert_eq!(std.env.grid.n, 128);
+        // The enhanced variant trains exactly as the standard one and adds S-shape in flight.
+        assert_eq!(enh.env, std.env);
+        assert!(std.execution_sshape.is_none() && enh.execution_sshape.is_some());
+        // Without the map, S-shape is used in training and in flight.
+        assert!(nomap_s.env.sshape.is_some() && nomap_s.execution_sshape.is_some());
+        assert!(!nomap_s.env.use_map);
+    }
 }
