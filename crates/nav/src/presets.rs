@@ -7,9 +7,9 @@
 //! | `paper-nomap` | no | no | no | 10 |
 //! | `paper-nomap-sshape` | no | yes | yes | 10 |
 //!
-//! `paper-enhanced` therefore trains exactly as `paper-standard` (same seed, same weights):
-//! the two shipped map policies differ only by the S-shape wrapper, so the tables'
-//! difference between them is the S-shape's effect alone.
+//! `paper-enhanced` therefore trains exactly as `paper-standard` (a given seed gives the
+//! same weights) and differs only in flight. The shipped policies are the best of four
+//! seeds on validation layouts (`scripts/train-shipped.sh`, docs/training.md).
 //!
 //! Every preset uses the paper's PPO settings (SPEC section 9). Two budgets: the paper's
 //! 55,296 steps, and our longer default (see [`Preset::long_steps`]) with which the shipped
