@@ -596,8 +596,9 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
         }
         let _ = writeln!(
             report,
-            "Setting: 20 x 20 m, high, the shipped enhanced policy (`paper-enhanced`, trained with the \
-             default S-shape) wrapped at execution in `SShape` with each (A, w); epsilon = {} rad/s; \
+            "Setting: 20 x 20 m, high, the shipped enhanced policy (`paper-enhanced`, trained without \
+             S-shape, which it gets only in flight: docs/training.md) wrapped at execution in `SShape` \
+             with each (A, w); epsilon = {} rad/s; \
              commands clipped to the yaw-rate bounds (A w exceeds r_max for every row but A = 0). \
              A = 0 is the same policy with no S-shape wrapper (\"without S-shape movement\"). {} \
              instances per row. Energy is our kinematic-model surrogate over successful episodes (the \
