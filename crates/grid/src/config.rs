@@ -16,6 +16,21 @@ pub enum Aggregation {
     SumClamped,
 }
 
+/// How the target's mark (a valley, -exp(...)) combines with what a cell already holds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "std", serde(rename_all = "kebab-case"))]
+pub enum TargetCombine {
+    /// cell = min(cell, -v) (default; SPEC 7 literally). Every obstacle hill within the
+    /// mark's truncation radius of the target is replaced by the valley's tail.
+    #[default]
+    Min,
+    /// The stronger mark wins: cell = -v where v > |cell|, else unchanged (beyond the
+    /// paper). Same as `min` wherever the cell holds no obstacle; keeps obstacle hills that
+    /// are stronger than the valley's tail near the target.
+    Strongest,
+}
+
 /// Block reduction from G (n x n) to the features g (m x m).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize))]
@@ -71,8 +86,10 @@ pub struct GridConfig {
     pub sigma_cells: f64,
     /// Forgetting factor applied to every cell each step, in (0, 1) (default: `0.95`).
     pub rho: f64,
-    /// How obstacle marks combine (default: `max`). The target always combines by min.
+    /// How obstacle marks combine (default: `max`).
     pub aggregation: Aggregation,
+    /// How the target's valley combines (default: `min`, SPEC 7).
+    pub target_combine: TargetCombine,
     /// Marks are cut to zero beyond this many sigmas, in (0, 10] (default: `3.0`).
     pub truncate_sigmas: f64,
     /// Side m of the feature map g, in [1, n], n must be a multiple of m (default: `8`).
@@ -97,6 +114,7 @@ impl Default for GridConfig {
             sigma_cells: 16.0,
             rho: 0.95,
             aggregation: Aggregation::Max,
+            target_combine: TargetCombine::Min,
             truncate_sigmas: 3.0,
             reduce_to: 8,
             reduction: Reduction::Mean,

@@ -1,6 +1,6 @@
 //! [`GridMap`]: the behavior grid map, one type over both modes.
 
-use crate::config::{Aggregation, GridConfig, GridMode};
+use crate::config::{Aggregation, GridConfig, GridMode, TargetCombine};
 use crate::error::GridError;
 use crate::faithful::Faithful;
 use crate::fast::Fast;
@@ -97,7 +97,11 @@ impl GridMap {
         }
         if let Some((tx, ty)) = target {
             let (bx, by) = p1.to_body(tx, ty);
-            self.mark_body(p1, bx, by, Combine::MinNeg);
+            let op = match self.cfg.target_combine {
+                TargetCombine::Min => Combine::MinNeg,
+                TargetCombine::Strongest => Combine::StrongestNeg,
+            };
+            self.mark_body(p1, bx, by, op);
         }
         let m = self.cfg.reduce_to;
         match &mut self.engine {

@@ -47,6 +47,8 @@ pub(crate) enum Combine {
     SumClamped { cap: f32 },
     /// cell = min(cell, -v) (target valley)
     MinNeg,
+    /// cell = -v where v > |cell| (target valley, the stronger mark wins)
+    StrongestNeg,
 }
 
 /// Applies one row of a mark: `row[k] = combine(row[k], wi * w[k])`.
@@ -61,6 +63,12 @@ pub(crate) fn apply_row(row: &mut [f32], w: &[f32], wi: f32, op: Combine) {
         Combine::SumClamped { cap } => {
             for (c, &wk) in row.iter_mut().zip(w) {
                 *c = (*c + wi * wk).min(cap);
+            }
+        }
+        Combine::StrongestNeg => {
+            for (c, &wk) in row.iter_mut().zip(w) {
+                let v = wi * wk;
+                *c = if v > c.abs() { -v } else { *c };
             }
         }
         Combine::MinNeg => {

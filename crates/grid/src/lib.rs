@@ -42,7 +42,7 @@ pub mod replay;
 /// peak 1 this happens after ln(1e-20) / ln(rho) steps (898 steps at rho = 0.95).
 pub const FLUSH: f32 = 1e-20;
 
-pub use config::{Aggregation, GridConfig, GridMode, Reduction};
+pub use config::{Aggregation, GridConfig, GridMode, Reduction, TargetCombine};
 pub use error::GridError;
 pub use grid_map::GridMap;
 pub use pose::Pose;

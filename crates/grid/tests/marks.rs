@@ -236,3 +236,26 @@ fn memory_is_as_documented() {
     let f = GridMap::new(GridConfig { mode: GridMode::Fast, ..Default::default() }).unwrap();
     assert!(f.memory_bytes() < 160_000, "{}", f.memory_bytes());
 }
+
+/// An obstacle hill 0.3 m from the target: `min` replaces it by the valley's tail,
+/// `strongest` keeps it (and both put the same valley at the target).
+#[test]
+fn target_combine_min_erases_nearby_hills_strongest_keeps_them() {
+    for mode in MODES {
+        let mut out = Vec::new();
+        for tc in [TargetCombine::Min, TargetCombine::Strongest] {
+            let mut map = GridMap::new(GridConfig { target_combine: tc, ..cfg(mode) }).unwrap();
+            map.reset(0.0, 0.0, 0.0);
+            // Hit 0.6 m ahead; target 0.6 m ahead and 0.3 m to the left.
+            map.step(0.0, 0.0, 0.0, &beams([Some(0.6), None, None]), Some((0.6, 0.3)));
+            let g = grid_of(&mut map);
+            let hill = g[(64 + 38) * 128 + 64];
+            let valley = g[(64 + 38) * 128 + 64 + 19];
+            out.push((hill, valley));
+        }
+        let ((hill_min, valley_min), (hill_strong, valley_strong)) = (out[0], out[1]);
+        assert!(hill_min < 0.0, "{mode:?}: min keeps {hill_min} at the hit");
+        assert!(hill_strong > 0.9, "{mode:?}: strongest lost the hill ({hill_strong})");
+        assert!(valley_min < -0.9 && valley_strong < -0.9, "{mode:?}: {valley_min} {valley_strong}");
+    }
+}

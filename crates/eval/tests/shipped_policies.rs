@@ -1,0 +1,42 @@
+//! The shipped policies in `policies/` are what their presets train: same environment
+//! description (grid, beams, range, S-shape in training, state length), and each one flies
+//! through the registry's `ppo-*` name. Guards against a preset changing without its
+//! policy being re-trained (`scripts/train-shipped.sh`).
+
+use std::path::Path;
+use trinav_eval::registry::Registry;
+use trinav_eval::runner::PlannerFactory;
+use trinav_nav::presets::{preset, PRESET_NAMES};
+use trinav_nav::EnvMeta;
+use trinav_sim::{paper_cell, run_episode, Level, Sim, SimOptions, SuiteSize};
+
+fn policies() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../policies")
+}
+
+#[test]
+fn shipped_policies_match_their_presets() {
+    for name in PRESET_NAMES {
+        let p = preset(name).unwrap();
+        let policy =
+            trinav_ppo::Policy::load(&policies().join(name)).unwrap_or_else(|e| panic!("{name}: {e}"));
+        let stored = EnvMeta::from_json(policy.env_meta()).unwrap();
+        let want = trinav_nav::train::env_meta(&p.env, Some(name)).unwrap();
+        assert_eq!(stored, want, "policies/{name} was not trained with the current `{name}` preset");
+        assert_eq!(policy.obs_dim(), want.obs_len);
+    }
+}
+
+#[test]
+fn shipped_policies_fly_through_the_registry() {
+    let registry = Registry::new(policies());
+    let sc = paper_cell(SuiteSize::S20, Level::Low, 3);
+    for method in ["ppo-standard", "ppo-enhanced", "ppo-nomap", "ppo-nomap-sshape"] {
+        let mut planner = registry.make(method, &sc).unwrap_or_else(|e| panic!("{method}: {e}"));
+        let opts = SimOptions { seed: 7, ..SimOptions::default() };
+        let mut sim = Sim::new(&sc, 0, &opts).unwrap();
+        let s = run_episode(&mut sim, planner.as_mut()).unwrap();
+        // Any outcome is allowed; the episode must run and move the vehicle.
+        assert!(s.steps > 5, "{method}: {} steps", s.steps);
+    }
+}
