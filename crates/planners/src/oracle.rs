@@ -191,6 +191,10 @@ impl Planner for Oracle {
                 let mut contact: Option<usize> = None;
                 let mut low_clear = 0.0;
                 let mut arrived = false;
+                // Closest approach to the target along the rollout: among rollouts that
+                // reach the capture disc, the one aiming nearest its centre wins, which
+                // leaves room for a vehicle whose response differs from the internal model.
+                let mut closest = f64::INFINITY;
                 for k in 0..n {
                     if arrived {
                         break;
@@ -206,7 +210,9 @@ impl Planner for Oracle {
                         break;
                     }
                     low_clear += dt * (cfg.clearance_cap_m - (clear - safe)).max(0.0) / cfg.clearance_cap_m;
-                    if (input.target - p).norm() < cfg.goal_radius_m {
+                    let d_target = (input.target - p).norm();
+                    closest = closest.min(d_target);
+                    if d_target < cfg.goal_radius_m {
                         arrived = true;
                     }
                 }
@@ -214,7 +220,7 @@ impl Planner for Oracle {
                     Some(k) => (true, k as f64, f64::INFINITY, r1),
                     None => {
                         let p = Vec2::new(s.x, s.y);
-                        let dist = if arrived { 0.0 } else { (input.target - p).norm() };
+                        let dist = if arrived { closest } else { (input.target - p).norm() };
                         let bearing = if arrived {
                             0.0
                         } else {
