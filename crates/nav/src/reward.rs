@@ -16,11 +16,29 @@ pub struct RewardConfig {
     /// Terminal reward magnitude R_bar: +R_bar on success, -R_bar on collision or exit
     /// (default 10; the paper does not state it).
     pub r_bar: f64,
+    /// Which form of the grid term F(t) (default `paper`).
+    pub f_rule: FRule,
+}
+
+/// The form of the grid term F(t).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FRule {
+    /// SPEC 8: 1 - l(t) while the target is in the grid (min G < 0), else
+    /// -max(G) (1 - d_obs).
+    #[default]
+    Paper,
+    /// Beyond the paper: the obstacle term -max(G) (1 - d_obs) on every step, plus 1 - l(t)
+    /// while the target is in the grid (the paper drops the obstacle term then).
+    ObstacleAlways,
+    /// Beyond the paper: only the obstacle term -max(G) (1 - d_obs), on every step (no
+    /// reward for being near the target, so nothing pays for lingering there).
+    ObstacleOnly,
 }
 
 impl Default for RewardConfig {
     fn default() -> Self {
-        Self { c1: 1.0 / 3.0, c2: 1.0 / 3.0, c3: 1.0 / 3.0, r_bar: 10.0 }
+        Self { c1: 1.0 / 3.0, c2: 1.0 / 3.0, c3: 1.0 / 3.0, r_bar: 10.0, f_rule: FRule::Paper }
     }
 }
 
@@ -83,10 +101,13 @@ pub fn reward(
 ) -> RewardTerms {
     let nu_dist = if l_prev - l > 0.0 { 0.0 } else { -1.0 };
     let nu_angle = -psi;
-    let f = match grid {
-        None => 0.0,
-        Some(g) if g.min < 0.0 => 1.0 - l,
-        Some(g) => -g.max * (1.0 - g.d_obs.clamp(0.0, 1.0)),
+    let obstacle = |g: &GridTerm| -g.max.max(0.0) * (1.0 - g.d_obs.clamp(0.0, 1.0));
+    let f = match (grid, cfg.f_rule) {
+        (None, _) => 0.0,
+        (Some(g), FRule::Paper) if g.min < 0.0 => 1.0 - l,
+        (Some(g), FRule::Paper) => -g.max * (1.0 - g.d_obs.clamp(0.0, 1.0)),
+        (Some(g), FRule::ObstacleAlways) => obstacle(&g) + if g.min < 0.0 { 1.0 - l } else { 0.0 },
+        (Some(g), FRule::ObstacleOnly) => obstacle(&g),
     };
     let shaped = cfg.c1 * nu_dist + cfg.c2 * nu_angle + if grid.is_some() { cfg.c3 * f } else { 0.0 };
     let total = match end {
@@ -159,6 +180,28 @@ mod tests {
         // Without the map, the grid term is dropped even if c3 is set.
         let r = reward(&cfg(), StepEnd::Running, 0.5, 0.5, 0.0, None);
         assert!((r.total + 1.0 / 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn f_rules_on_the_same_situation() {
+        // Target in the grid and an obstacle hill near the robot.
+        let g = GridTerm { min: -0.7, max: 0.8, d_obs: 0.25 };
+        let f = |rule| {
+            reward(&RewardConfig { f_rule: rule, ..cfg() }, StepEnd::Running, 0.3, 0.2, 0.0, Some(g)).grid
+        };
+        assert!((f(FRule::Paper) - 0.8).abs() < 1e-12); // 1 - l, the hill is ignored
+        assert!((f(FRule::ObstacleOnly) + 0.6).abs() < 1e-12); // -0.8 * 0.75
+        assert!((f(FRule::ObstacleAlways) - 0.2).abs() < 1e-12); // 0.8 - 0.6
+                                                                 // Target outside the grid: all three are the obstacle term.
+        let g = GridTerm { min: 0.0, max: 0.8, d_obs: 0.25 };
+        let f = |rule| {
+            reward(&RewardConfig { f_rule: rule, ..cfg() }, StepEnd::Running, 0.3, 0.2, 0.0, Some(g)).grid
+        };
+        for rule in [FRule::Paper, FRule::ObstacleOnly, FRule::ObstacleAlways] {
+            assert!((f(rule) + 0.6).abs() < 1e-12, "{rule:?}");
+        }
+        let t: RewardConfig = toml::from_str("f_rule = \"obstacle-only\"").unwrap();
+        assert_eq!(t.f_rule, FRule::ObstacleOnly);
     }
 
     #[test]
