@@ -49,6 +49,10 @@ pub struct Args {
     /// Hide the progress bar.
     #[arg(long)]
     pub no_progress: bool,
+    /// Print the navigation preset's environment (`NavEnvConfig`) as TOML and exit: a
+    /// complete starting point for `--env-config`.
+    #[arg(long)]
+    pub print_env: bool,
 }
 
 /// Everything a preset defines.
@@ -106,6 +110,17 @@ fn preset(name: &str, env_config: Option<&Path>) -> anyhow::Result<Preset> {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if args.print_env {
+        let nav = trinav_nav::presets::preset(&args.preset).ok_or_else(|| {
+            anyhow::anyhow!(
+                "--print-env needs a navigation preset ({}), not `{}`",
+                trinav_nav::presets::PRESET_NAMES.join(", "),
+                args.preset
+            )
+        })?;
+        print!("{}", toml::to_string(&nav.env).context("writing the environment as TOML")?);
+        return Ok(());
+    }
     let p = preset(&args.preset, args.env_config.as_deref())?;
     let (mut trainer, env_meta) = match &args.resume {
         Some(dir) => {

@@ -130,4 +130,16 @@ mod tests {
         assert!(nomap_s.env.sshape.is_some() && nomap_s.execution_sshape.is_some());
         assert!(!nomap_s.env.use_map);
     }
+
+    /// `trinav train --print-env` writes the preset's environment as TOML; reading it back
+    /// with `--env-config` gives the same environment.
+    #[test]
+    fn preset_environments_round_trip_through_toml() {
+        for name in PRESET_NAMES {
+            let env = preset(name).unwrap().env;
+            let text = toml::to_string(&env).unwrap();
+            let back: NavEnvConfig = toml::from_str(&text).unwrap();
+            assert_eq!(back, env, "{name}:\n{text}");
+        }
+    }
 }
