@@ -11,7 +11,7 @@ use trinav_eval::reproduce::{self as repro, Options, Plan, Progress};
 #[derive(clap::Args)]
 pub struct Args {
     /// Quick mode: shipped policies, 24 layouts x 4 targets per cell, missing ablation
-    /// variants trained with the paper's 55,296 steps (about 6 minutes on 2 cores).
+    /// variants trained with the paper's 55,296 steps (about 2 minutes on 2 cores).
     #[arg(long)]
     pub quick: bool,
     /// Output directory (report.md, figures/, per-stage episodes CSVs, cache/). An
@@ -24,10 +24,10 @@ pub struct Args {
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
-    /// Layout seeds per cell (default: 8 quick, 96 full).
+    /// Layout seeds per cell (default: 24 quick, 96 full).
     #[arg(long)]
     pub layouts: Option<u64>,
-    /// Targets per layout, 1..=4 (default: 2 quick, 4 full).
+    /// Targets per layout, 1..=4 (default: 4 in both modes).
     #[arg(long)]
     pub targets: Option<usize>,
     /// Train ablation variants that have no checkpoint (the default in both modes).
