@@ -92,6 +92,10 @@ pub struct NavEnvConfig {
     pub sensor_noise: bool,
     /// Domain randomisation.
     pub randomization: Randomization,
+    /// State Psi(t), Psi(t-1) as the signed bearing error e / pi in [-1, 1] instead of
+    /// SPEC 8's |e| / pi (beyond the paper; default false). The reward's nu_angle always
+    /// uses |e| / pi.
+    pub signed_bearing: bool,
 }
 
 impl Default for NavEnvConfig {
@@ -106,6 +110,7 @@ impl Default for NavEnvConfig {
             sshape: None,
             sensor_noise: true,
             randomization: Randomization::default(),
+            signed_bearing: false,
         }
     }
 }

@@ -38,7 +38,8 @@ impl NavEnv {
         )
         .map_err(|e| ConfigError::new("grid", e.to_string()))?
         // F(t) is weighted by c3; with c3 = 0 its grid pass is skipped.
-        .with_grid_stats(cfg.reward.c3 != 0.0);
+        .with_grid_stats(cfg.reward.c3 != 0.0)
+        .with_signed_bearing(cfg.signed_bearing);
         Ok(Self {
             obs_len: observer.obs_len(),
             observer,

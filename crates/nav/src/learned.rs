@@ -65,7 +65,8 @@ impl LearnedPlanner {
         // Inference needs only the features; the reward's min / max / argmax pass is skipped.
         let observer = Observer::new(meta.grid.clone(), beams, max_range)
             .map_err(|e| LearnedError::Grid(e.to_string()))?
-            .with_grid_stats(false);
+            .with_grid_stats(false)
+            .with_signed_bearing(meta.signed_bearing);
         if observer.obs_len() != meta.obs_len || policy.obs_dim() != meta.obs_len {
             return Err(MetaError::Mismatch {
                 field: "obs_len".into(),

@@ -33,6 +33,10 @@ pub struct EnvMeta {
     pub sshape_in_training: Option<SShapeConfig>,
     /// State length.
     pub obs_len: usize,
+    /// Psi in the state is signed (e / pi) rather than |e| / pi (absent in older
+    /// checkpoints: false).
+    #[serde(default)]
+    pub signed_bearing: bool,
 }
 
 /// A checkpoint that does not fit the environment.
@@ -72,6 +76,7 @@ impl EnvMeta {
             distance_scale: cfg.distance_scale,
             sshape_in_training: cfg.sshape,
             obs_len,
+            signed_bearing: cfg.signed_bearing,
         }
     }
 

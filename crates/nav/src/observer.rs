@@ -3,7 +3,7 @@
 //! built by exactly the code that built it in training.
 
 use crate::reward::GridTerm;
-use crate::state::{obs_len, target_terms, write_map_state, write_nomap_state};
+use crate::state::{obs_len, target_terms_signed, write_map_state, write_nomap_state};
 use trinav_core::{Beam, Pose2, RangeReading, Vec2};
 use trinav_grid::{BeamSample, GridConfig, GridError, GridMap};
 
@@ -36,6 +36,8 @@ pub struct Observer {
     /// Whether [`Observer::observe`] reads min / max / argmax of G for the reward (one more
     /// pass over the grid). The learned planner and rewards with c3 = 0 do not need them.
     grid_stats: bool,
+    /// Psi in the state is e / pi (signed) instead of |e| / pi.
+    signed_bearing: bool,
 }
 
 impl Observer {
@@ -62,7 +64,21 @@ impl Observer {
             psi_prev: 0.0,
             half_diag_m,
             grid_stats: true,
+            signed_bearing: false,
         })
+    }
+
+    /// Whether Psi(t), Psi(t-1) in the state keep the bearing error's sign (default false,
+    /// SPEC 8's |e| / pi). The reward always reads |e| / pi.
+    pub fn with_signed_bearing(mut self, on: bool) -> Self {
+        self.signed_bearing = on;
+        self
+    }
+
+    /// (l, Psi as the state shows it, |e| / pi for the reward).
+    fn terms(&self, pose: Pose2, target: Vec2, divisor: f64) -> (f64, f64, f64) {
+        let (l, e) = target_terms_signed(pose, target, divisor);
+        (l, if self.signed_bearing { e } else { e.abs() }, e.abs())
     }
 
     /// Whether to compute the reward's grid quantities (default true). When false the
@@ -103,9 +119,9 @@ impl Observer {
         if let Some(g) = self.grid.as_mut() {
             g.reset(pose.x, pose.y, pose.yaw);
         }
-        let (l, psi) = target_terms(pose, target, divisor);
+        let (l, psi_state, _) = self.terms(pose, target, divisor);
         self.l_prev = l;
-        self.psi_prev = psi;
+        self.psi_prev = psi_state;
         self.ranges_prev.copy_from_slice(ranges);
         self.observe(pose, ranges, target, out).grid
     }
@@ -119,7 +135,7 @@ impl Observer {
         target: Vec2,
         out: &mut [f32],
     ) -> Observed {
-        let (l, psi) = target_terms(pose, target, self.divisor);
+        let (l, psi_state, psi) = self.terms(pose, target, self.divisor);
         let l_prev = self.l_prev;
         let term = match self.grid.as_mut() {
             Some(g) => {
@@ -127,7 +143,7 @@ impl Observer {
                     s.range = *r;
                 }
                 g.step(pose.x, pose.y, pose.yaw, &self.samples, Some((target.x, target.y)));
-                write_map_state(out, g.features(), l, psi, self.l_prev, self.psi_prev);
+                write_map_state(out, g.features(), l, psi_state, self.l_prev, self.psi_prev);
                 if self.grid_stats {
                     let st = g.stats();
                     let d = st.argmax_body.0.hypot(st.argmax_body.1) / self.half_diag_m;
@@ -140,7 +156,7 @@ impl Observer {
                 write_nomap_state(
                     out,
                     l,
-                    psi,
+                    psi_state,
                     self.l_prev,
                     self.psi_prev,
                     ranges,
@@ -151,7 +167,7 @@ impl Observer {
             }
         };
         self.l_prev = l;
-        self.psi_prev = psi;
+        self.psi_prev = psi_state;
         self.ranges_prev.copy_from_slice(ranges);
         Observed { l_prev, l, psi, grid: term }
     }

@@ -46,10 +46,17 @@ impl DistanceScale {
 
 /// Scaled distance l in [0, 1] and scaled bearing error Psi = |e| / pi in [0, 1].
 pub fn target_terms(pose: Pose2, target: Vec2, divisor: f64) -> (f64, f64) {
+    let (l, e) = target_terms_signed(pose, target, divisor);
+    (l, e.abs())
+}
+
+/// (l, e / pi): like [`target_terms`] with the bearing error's sign kept (positive: the
+/// target is to the left), in [-1, 1].
+pub fn target_terms_signed(pose: Pose2, target: Vec2, divisor: f64) -> (f64, f64) {
     let d = (target - pose.position()).norm();
     let l = (d / divisor).clamp(0.0, 1.0);
-    let psi = pose.bearing_to(target).abs() / std::f64::consts::PI;
-    (l, psi)
+    let e = pose.bearing_to(target) / std::f64::consts::PI;
+    (l, e)
 }
 
 /// Normalised range: reading / max range, "no return" = 1.

@@ -69,10 +69,22 @@ fn reset_is_deterministic_and_episodes_end() {
 
 #[test]
 fn learned_planner_sees_what_the_env_built() {
-    // Drive the env with the policy's own actions, and run the learned planner on the
-    // simulator's planner input at the same time: the commands must agree exactly.
-    let dir = tempdir("same-obs");
-    let cfg = NavEnvConfig::default();
+    parity(NavEnvConfig::default(), "same-obs");
+}
+
+#[test]
+fn learned_planner_follows_the_checkpoints_signed_bearing() {
+    let cfg = NavEnvConfig { signed_bearing: true, ..NavEnvConfig::default() };
+    let obs = parity(cfg, "same-obs-signed");
+    // Psi(t) is obs[65]: with the sign kept it takes negative values in some episode step.
+    assert!(obs.iter().any(|o| o[65] < 0.0), "signed Psi never negative");
+}
+
+/// Drive the env with the policy's own actions, and run the learned planner on the
+/// simulator's planner input at the same time: the commands must agree exactly. Returns the
+/// observations seen.
+fn parity(cfg: NavEnvConfig, name: &str) -> Vec<Vec<f32>> {
+    let dir = tempdir(name);
     checkpoint(&cfg, &dir);
     let mut policy = Policy::load(&dir).unwrap();
     let mut env = NavEnv::new(cfg).unwrap();
@@ -87,15 +99,18 @@ fn learned_planner_sees_what_the_env_built() {
     lp.set_workspace_diagonal(diag);
     lp.reset();
     let mut act = [0.0f32];
+    let mut seen = Vec::new();
     for _ in 0..60 {
         policy.act(&obs, &mut act);
         let r_planner = lp.plan(&env.sim().unwrap().planner_input());
         assert_eq!(lp.last_state(), &obs[..]);
         assert_eq!(r_planner, act[0] as f64);
+        seen.push(obs.clone());
         if env.step(&act, &mut obs).terminated {
             break;
         }
     }
+    seen
 }
 
 #[test]
