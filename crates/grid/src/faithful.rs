@@ -104,7 +104,7 @@ fn sample_cell(
 
 /// The rigid motion between two poses, as the preimage of G's rows: the centre of output
 /// cell (i, j) samples the previous grid at (ax_i + j bx, ay_i + j by), in padded
-/// cell-centre coordinates.
+/// cell-centre coordinates, with (bx, by) = (-sin dpsi, cos dpsi).
 #[derive(Debug, Clone, Copy)]
 struct Preimage {
     n: usize,
@@ -112,15 +112,15 @@ struct Preimage {
     /// Translation in the body frame at t, in cells.
     tx: f64,
     ty: f64,
-    /// sin and cos of the heading change.
-    s: f64,
-    c: f64,
-    slope_x: Slope,
-    slope_y: Slope,
+    /// The rows' direction: x = bx = -sin dpsi, y = by = cos dpsi.
+    x: Slope,
+    y: Slope,
+    /// by - 1 = -2 sin^2(dpsi / 2) (without the cancellation): the slope of y0 - j.
+    sy: f64,
 }
 
-/// The j range where lo < a + j b < hi for every row shares b, so its reciprocal is
-/// computed once per step.
+/// The slope b of a line a + j b, shared by every row, with its reciprocal computed once
+/// per step (0 when b is 0).
 #[derive(Debug, Clone, Copy)]
 struct Slope {
     b: f64,
@@ -138,36 +138,35 @@ impl Preimage {
         let (dx, dy) = (p1.x - p0.x, p1.y - p0.y);
         let (s0, c0) = (libm::sin(p0.yaw), libm::cos(p0.yaw));
         let dpsi = p1.yaw - p0.yaw;
-        let (s, c) = (libm::sin(dpsi), libm::cos(dpsi));
+        let half = libm::sin(0.5 * dpsi);
         Preimage {
             n,
             h: n as f64 / 2.0,
             tx: f * (c0 * dx + s0 * dy),
             ty: f * (-s0 * dx + c0 * dy),
-            s,
-            c,
-            slope_x: Slope::new(-s),
-            slope_y: Slope::new(c),
+            x: Slope::new(-libm::sin(dpsi)),
+            y: Slope::new(libm::cos(dpsi)),
+            sy: -2.0 * half * half,
         }
     }
 
     /// Direction (bx, by) of every row's preimage line.
     fn direction(&self) -> (f64, f64) {
-        (-self.s, self.c)
+        (self.x.b, self.y.b)
     }
 
     /// Origin (ax, ay) of row i's line and the j range [j0, j1] whose samples fall strictly
     /// inside the padded grid (None: the whole row samples outside, i.e. zeros).
     /// p = (h + 0.5) + t + R(dpsi) * (i + 0.5 - h, j + 0.5 - h).
     fn row(&self, i: usize) -> (f64, f64, Option<(usize, usize)>) {
-        let (h, s, c) = (self.h, self.s, self.c);
+        let (h, bx, by) = (self.h, self.x.b, self.y.b);
         let ui = i as f64 + 0.5 - h;
         let v0 = 0.5 - h;
-        let ax = h + 0.5 + self.tx + c * ui - s * v0;
-        let ay = h + 0.5 + self.ty + s * ui + c * v0;
+        let ax = h + 0.5 + self.tx + by * ui + bx * v0;
+        let ay = h + 0.5 + self.ty - bx * ui + by * v0;
         let hi = (self.n + 1) as f64;
-        let (jx0, jx1) = open_interval(ax, self.slope_x, 0.0, hi, self.n);
-        let (jy0, jy1) = open_interval(ay, self.slope_y, 0.0, hi, self.n);
+        let (jx0, jx1) = open_interval(ax, self.x, 0.0, hi, self.n);
+        let (jy0, jy1) = open_interval(ay, self.y, 0.0, hi, self.n);
         let (j0, j1) = (jx0.max(jy0), jx1.min(jy1));
         (ax, ay, (j0 <= j1).then_some((j0 as usize, j1 as usize)))
     }
@@ -238,10 +237,8 @@ impl Faithful {
         let (bx, by) = pre.direction();
         let rho = self.rho;
         let cur = &self.cur;
-        // y0 - j follows the line ay + j (by - 1), whose slope is tiny for small rotations.
-        // (by - 1 = -2 sin^2(dpsi / 2), without the cancellation.)
-        let dpsi = p1.yaw - p0.yaw;
-        let sy = -2.0 * libm::sin(0.5 * dpsi) * libm::sin(0.5 * dpsi);
+        // y0 - j follows the line ay + j sy, whose slope is tiny for small rotations.
+        let sy = pre.sy;
         let (bxf, syf) = (bx as f32, sy as f32);
         for i in 0..n {
             let (ax, ay, span) = pre.row(i);
@@ -324,7 +321,7 @@ impl Faithful {
     }
 
     /// The per-cell form of [`Faithful::advance`]: one bilinear sample per cell, computed
-    /// independently. Slower (no vectorisation); kept as the reference the run-based form is
+    /// independently. Slower (no vectorisation); kept as the reference the chunked form is
     /// tested against.
     #[cfg(test)]
     pub fn advance_reference(&mut self, p0: Pose, p1: Pose) {
@@ -483,12 +480,12 @@ mod tests {
         }
     }
 
-    /// The run-based update equals the per-cell bilinear update up to float rounding (the
+    /// The chunked update equals the per-cell bilinear update up to float rounding (the
     /// reference computes sample positions in f32: ~1e-5 cell at n = 256; random cells differ
     /// by up to 2 per cell, a wrong index by O(1)), for
     /// small (flight-like) and large rotations, both signs, and sub-cell and multi-cell moves.
     #[test]
-    fn run_based_update_matches_per_cell_reference() {
+    fn chunked_update_matches_per_cell_reference() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         for &(n, f) in &[(32usize, 16.0f64), (128, 64.0), (256, 128.0)] {
             for trial in 0..40 {

@@ -35,11 +35,6 @@ impl BenchWorkload {
         BenchWorkload { t: 0, coverage_m, x: 0.0, y: 0.0, yaw: 0.0 }
     }
 
-    /// Step index of the next [`BenchWorkload::next_inputs`] call.
-    pub fn t(&self) -> usize {
-        self.t
-    }
-
     /// The current pose (where the grid should be reset).
     pub fn pose(&self) -> (f64, f64, f64) {
         (self.x, self.y, self.yaw)
@@ -75,13 +70,6 @@ impl BenchWorkload {
         let yaw = self.yaw;
         let target = (self.x + 0.6 * half * libm::cos(yaw + 0.5), self.y + 0.6 * half * libm::sin(yaw + 0.5));
         ((self.x, self.y, yaw), beams, target)
-    }
-}
-
-impl Iterator for BenchWorkload {
-    type Item = Inputs;
-    fn next(&mut self) -> Option<Inputs> {
-        Some(self.next_inputs())
     }
 }
 
