@@ -101,12 +101,14 @@ pub fn reward(
 ) -> RewardTerms {
     let nu_dist = if l_prev - l > 0.0 { 0.0 } else { -1.0 };
     let nu_angle = -psi;
+    // -max(G) (1 - d_obs). max(G) >= 0 whenever min(G) >= 0; with the target valley in
+    // the grid the whole grid may be negative, and a valley is no obstacle.
     let obstacle = |g: &GridTerm| -g.max.max(0.0) * (1.0 - g.d_obs.clamp(0.0, 1.0));
+    let target = |g: &GridTerm| if g.min < 0.0 { Some(1.0 - l) } else { None };
     let f = match (grid, cfg.f_rule) {
         (None, _) => 0.0,
-        (Some(g), FRule::Paper) if g.min < 0.0 => 1.0 - l,
-        (Some(g), FRule::Paper) => -g.max * (1.0 - g.d_obs.clamp(0.0, 1.0)),
-        (Some(g), FRule::ObstacleAlways) => obstacle(&g) + if g.min < 0.0 { 1.0 - l } else { 0.0 },
+        (Some(g), FRule::Paper) => target(&g).unwrap_or_else(|| obstacle(&g)),
+        (Some(g), FRule::ObstacleAlways) => obstacle(&g) + target(&g).unwrap_or(0.0),
         (Some(g), FRule::ObstacleOnly) => obstacle(&g),
     };
     let shaped = cfg.c1 * nu_dist + cfg.c2 * nu_angle + if grid.is_some() { cfg.c3 * f } else { 0.0 };
@@ -189,10 +191,11 @@ mod tests {
         let f = |rule| {
             reward(&RewardConfig { f_rule: rule, ..cfg() }, StepEnd::Running, 0.3, 0.2, 0.0, Some(g)).grid
         };
-        assert!((f(FRule::Paper) - 0.8).abs() < 1e-12); // 1 - l, the hill is ignored
-        assert!((f(FRule::ObstacleOnly) + 0.6).abs() < 1e-12); // -0.8 * 0.75
-        assert!((f(FRule::ObstacleAlways) - 0.2).abs() < 1e-12); // 0.8 - 0.6
-                                                                 // Target outside the grid: all three are the obstacle term.
+        // Paper: 1 - l, the hill is ignored; obstacle-only: -0.8 * 0.75; both: 0.8 - 0.6.
+        assert!((f(FRule::Paper) - 0.8).abs() < 1e-12);
+        assert!((f(FRule::ObstacleOnly) + 0.6).abs() < 1e-12);
+        assert!((f(FRule::ObstacleAlways) - 0.2).abs() < 1e-12);
+        // Target outside the grid: all three are the obstacle term.
         let g = GridTerm { min: 0.0, max: 0.8, d_obs: 0.25 };
         let f = |rule| {
             reward(&RewardConfig { f_rule: rule, ..cfg() }, StepEnd::Running, 0.3, 0.2, 0.0, Some(g)).grid

@@ -39,56 +39,37 @@ pub fn base_preset() -> Preset {
 pub fn variants() -> Vec<Variant> {
     let base = base_preset().env;
     let mut v = Vec::new();
-    let mut push =
-        |table: &'static str, label: &'static str, _paper_default: bool, id: String, env: NavEnvConfig| {
-            // Default = the shipped configuration, decided by value, not by the paper's flag.
-            let is_default = env == base;
-            let id = if is_default { "default".to_string() } else { id };
-            v.push(Variant { id, table, param_label: label, is_default, env });
-        };
+    let mut push = |table: &'static str, label: &'static str, id: String, env: NavEnvConfig| {
+        // Default = the shipped configuration, decided by value, not by the paper's flag.
+        let is_default = env == base;
+        let id = if is_default { "default".to_string() } else { id };
+        v.push(Variant { id, table, param_label: label, is_default, env });
+    };
     for r in paper::SIGMA_ABLATION.rows {
         let mut e = base.clone();
         e.grid.sigma_cells = r.param;
-        push(paper::SIGMA_ABLATION.info.label, r.param_label, r.is_default, format!("sigma-{}", r.param), e);
+        push(paper::SIGMA_ABLATION.info.label, r.param_label, format!("sigma-{}", r.param), e);
     }
     for r in paper::RHO_ABLATION.rows {
         let mut e = base.clone();
         e.grid.rho = r.param;
-        push(paper::RHO_ABLATION.info.label, r.param_label, r.is_default, format!("rho-{}", r.param), e);
+        push(paper::RHO_ABLATION.info.label, r.param_label, format!("rho-{}", r.param), e);
     }
     for r in paper::COVERAGE_ABLATION.rows {
         let mut e = base.clone();
         e.grid.coverage_m = r.param;
-        push(
-            paper::COVERAGE_ABLATION.info.label,
-            r.param_label,
-            r.is_default,
-            format!("coverage-{}", r.param),
-            e,
-        );
+        push(paper::COVERAGE_ABLATION.info.label, r.param_label, format!("coverage-{}", r.param), e);
     }
     for r in paper::RESOLUTION_ABLATION.rows {
         let mut e = base.clone();
         e.grid.n = r.param.n as usize;
         e.grid.sigma_cells = r.param.sigma;
-        push(
-            paper::RESOLUTION_ABLATION.info.label,
-            r.param_label,
-            r.is_default,
-            format!("resolution-{}", r.param.n),
-            e,
-        );
+        push(paper::RESOLUTION_ABLATION.info.label, r.param_label, format!("resolution-{}", r.param.n), e);
     }
     for r in paper::REDUCTION_SIZE_ABLATION.rows {
         let mut e = base.clone();
         e.grid.reduce_to = r.param as usize;
-        push(
-            paper::REDUCTION_SIZE_ABLATION.info.label,
-            r.param_label,
-            r.is_default,
-            format!("reduce-{}", r.param),
-            e,
-        );
+        push(paper::REDUCTION_SIZE_ABLATION.info.label, r.param_label, format!("reduce-{}", r.param), e);
     }
     for r in paper::REDUCTION_OPERATOR_ABLATION.rows {
         let mut e = base.clone();
@@ -97,13 +78,7 @@ pub fn variants() -> Vec<Variant> {
             ReductionOp::Mean => (Reduction::Mean, "mean"),
         };
         e.grid.reduction = red;
-        push(
-            paper::REDUCTION_OPERATOR_ABLATION.info.label,
-            r.param_label,
-            r.is_default,
-            format!("op-{name}"),
-            e,
-        );
+        push(paper::REDUCTION_OPERATOR_ABLATION.info.label, r.param_label, format!("op-{name}"), e);
     }
     for r in paper::REWARD_ABLATION.rows {
         let mut e = base.clone();
@@ -116,7 +91,6 @@ pub fn variants() -> Vec<Variant> {
         push(
             paper::REWARD_ABLATION.info.label,
             r.param_label,
-            r.is_default,
             format!("reward-{}-{}-{}", r.param.c1, r.param.c2, r.param.c3),
             e,
         );
