@@ -15,7 +15,9 @@ use std::io::Write;
 use std::path::Path;
 use std::sync::Mutex;
 use trinav_core::Planner;
-use trinav_sim::{run_episode, DynamicsKind, Level, Scenario, Sim, SimOptions, SuiteSize};
+use trinav_sim::{
+    run_episode, Contact, DynamicsKind, Level, ObstacleKind, Scenario, Sim, SimOptions, SuiteSize,
+};
 
 /// One test instance: a suite cell, a layout and a target.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -110,6 +112,8 @@ pub struct EpisodeRow {
     pub plan_time_ms: f64,
     /// Electrical energy (J).
     pub energy_j: f64,
+    /// What a collision was with (collisions only).
+    pub contact: Option<Contact>,
 }
 
 impl EpisodeRow {
@@ -179,6 +183,7 @@ pub fn run_one(
         smoothness: metrics::smoothness(&xy),
         plan_time_ms: plan_ms,
         energy_j: ep.energy_j,
+        contact: ep.contact,
     })
 }
 
@@ -189,6 +194,15 @@ pub fn read_rows(path: &Path) -> Result<Vec<EpisodeRow>> {
         return Ok(Vec::new());
     }
     let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    if let Some(first) = text.lines().next() {
+        anyhow::ensure!(
+            first == EpisodeRow::header().trim_end(),
+            "{}: the header is not this version's (`{}`); it was written by another trinav version. \
+             Move it away or choose another --out to start afresh",
+            path.display(),
+            EpisodeRow::header().trim_end()
+        );
+    }
     let mut rows = Vec::new();
     let mut torn = false;
     let mut rdr = csv_lite::Reader::new(&text);
@@ -300,13 +314,26 @@ fn opt(v: Option<f64>) -> String {
 impl EpisodeRow {
     /// The CSV header line.
     pub fn header() -> &'static str {
-        "method,size,level,layout_seed,target,outcome,steps,path_length,clearance,clearance_surface,smoothness,plan_time_ms,energy_j\n"
+        "method,size,level,layout_seed,target,outcome,steps,path_length,clearance,clearance_surface,smoothness,plan_time_ms,energy_j,collider,collider_kind,collider_bearing_rad,collider_warning_steps\n"
     }
 
     /// One CSV line (with the trailing newline).
     pub fn to_line(&self) -> String {
+        // Collider columns: index, kind, bearing (rad, body frame), steps between a beam's
+        // first return from it and the contact (`never` if none did); all empty without a
+        // collision.
+        let contact = match &self.contact {
+            None => ",,,".to_string(),
+            Some(c) => format!(
+                "{},{},{},{}",
+                c.obstacle,
+                c.kind.as_str(),
+                c.bearing,
+                c.warning_steps.map_or("never".to_string(), |s| s.to_string())
+            ),
+        };
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{contact}\n",
             self.method,
             self.size,
             self.level,
@@ -324,7 +351,7 @@ impl EpisodeRow {
     }
 
     fn from_record(f: &[String]) -> Result<Self> {
-        anyhow::ensure!(f.len() == 13, "expected 13 fields, found {}", f.len());
+        anyhow::ensure!(f.len() == 17, "expected 17 fields, found {}", f.len());
         let num = |i: usize| -> Result<f64> {
             f[i].parse::<f64>().with_context(|| format!("field {i}: `{}`", f[i]))
         };
@@ -349,6 +376,112 @@ impl EpisodeRow {
             smoothness: num(10)?,
             plan_time_ms: num(11)?,
             energy_j: num(12)?,
+            contact: if f[13].is_empty() {
+                None
+            } else {
+                let kind = match f[14].as_str() {
+                    "static" => ObstacleKind::Static,
+                    "moving" => ObstacleKind::Moving,
+                    "wall" => ObstacleKind::Wall,
+                    k => anyhow::bail!("field 14: unknown collider kind `{k}`"),
+                };
+                Some(Contact {
+                    obstacle: f[13].parse().with_context(|| format!("field 13: `{}`", f[13]))?,
+                    kind,
+                    bearing: num(15)?,
+                    warning_steps: match f[16].as_str() {
+                        "never" => None,
+                        v => Some(v.parse().with_context(|| format!("field 16: `{v}`"))?),
+                    },
+                })
+            },
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(contact: Option<Contact>) -> EpisodeRow {
+        EpisodeRow {
+            method: "mpc".into(),
+            size: 5,
+            level: Level::High,
+            layout_seed: 3,
+            target: 1,
+            outcome: if contact.is_some() { "collision" } else { "success" }.into(),
+            steps: 41,
+            path_length: 2.0500000000000003,
+            clearance: Some(0.1 + 0.2),
+            clearance_surface: None,
+            smoothness: 1.0 / 3.0,
+            plan_time_ms: 0.204,
+            energy_j: 33.25,
+            contact,
+        }
+    }
+
+    fn tmp(name: &str) -> std::path::PathBuf {
+        let d = std::env::temp_dir().join(format!("trinav-runner-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        d.join("episodes.csv")
+    }
+
+    #[test]
+    fn rows_round_trip_exactly_with_and_without_a_contact() {
+        let rows = vec![
+            row(None),
+            row(Some(Contact {
+                obstacle: 7,
+                kind: ObstacleKind::Moving,
+                bearing: -1.2345678901234567,
+                warning_steps: None,
+            })),
+            row(Some(Contact {
+                obstacle: 0,
+                kind: ObstacleKind::Wall,
+                bearing: 0.5,
+                warning_steps: Some(12),
+            })),
+        ];
+        let path = tmp("roundtrip");
+        let mut text = EpisodeRow::header().to_string();
+        for r in &rows {
+            text.push_str(&r.to_line());
+        }
+        std::fs::write(&path, &text).unwrap();
+        let back = read_rows(&path).unwrap();
+        assert_eq!(back.len(), 3);
+        for (a, b) in rows.iter().zip(&back) {
+            assert_eq!(a.to_line(), b.to_line());
+            assert_eq!(a.contact, b.contact);
+            assert_eq!(a.clearance, b.clearance);
+        }
+        assert!(text.contains(",7,moving,-1.2345678901234567,never\n"), "{text}");
+    }
+
+    #[test]
+    fn a_torn_last_line_is_dropped_and_the_file_repaired() {
+        let path = tmp("torn");
+        let full = row(None).to_line();
+        std::fs::write(&path, format!("{}{full}{}", EpisodeRow::header(), &full[..20])).unwrap();
+        assert_eq!(read_rows(&path).unwrap().len(), 1);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), format!("{}{full}", EpisodeRow::header()));
+    }
+
+    #[test]
+    fn a_file_from_another_version_is_refused_clearly() {
+        let path = tmp("old");
+        std::fs::write(&path, "method,size,level,layout_seed,target,outcome\nmpc,5,high,0,0,success\n")
+            .unwrap();
+        let e = read_rows(&path).unwrap_err().to_string();
+        assert!(e.contains("header") && e.contains("another --out"), "{e}");
+        let path = tmp("badkind");
+        let line =
+            row(None).to_line().replace(",,,,\n", ",3,rock,0.1,never\n").replace("success", "collision");
+        std::fs::write(&path, format!("{}{line}{line}", EpisodeRow::header())).unwrap();
+        let e = read_rows(&path).unwrap_err().to_string();
+        assert!(e.contains("rock"), "{e}");
     }
 }

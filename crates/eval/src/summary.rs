@@ -14,6 +14,11 @@ use std::collections::BTreeMap;
 use std::fmt::Write;
 use trinav_sim::Level;
 
+/// A collision whose obstacle a beam first returned from fewer than this many control
+/// steps (1 s) before contact counts as late: at 0.5 m/s and 1 rad/s (turning radius
+/// 0.5 m) moving 0.27 m aside (cylinder 0.2 m + body 0.07 m) takes a 63 deg arc, 1.1 s.
+pub const LATE_WARNING_STEPS: usize = 10;
+
 /// One (method, size, level) cell.
 #[derive(Debug, Clone, Serialize)]
 pub struct CellSummary {
@@ -31,6 +36,11 @@ pub struct CellSummary {
     pub success: Interval,
     /// Collisions.
     pub collisions: usize,
+    /// Collisions with a moving obstacle.
+    pub collisions_moving: usize,
+    /// Collisions with an obstacle first returned by a beam less than
+    /// [`LATE_WARNING_STEPS`] steps before contact, or never.
+    pub collisions_late: usize,
     /// Exits.
     pub exits: usize,
     /// Timeouts.
@@ -81,6 +91,16 @@ pub fn summarise(rows: &[EpisodeRow], method_order: &[String]) -> Vec<CellSummar
                 successes: succ,
                 success: wilson(succ, n, Z95),
                 collisions: count("collision"),
+                collisions_moving: rs
+                    .iter()
+                    .filter(|r| r.contact.is_some_and(|c| c.kind == trinav_sim::ObstacleKind::Moving))
+                    .count(),
+                collisions_late: rs
+                    .iter()
+                    .filter(|r| {
+                        r.contact.is_some_and(|c| c.warning_steps.is_none_or(|w| w < LATE_WARNING_STEPS))
+                    })
+                    .count(),
                 exits: count("exit"),
                 timeouts: count("timeout"),
                 plan_time_ms: rs.iter().map(|r| r.plan_time_ms).sum::<f64>() / n.max(1) as f64,
@@ -104,7 +124,7 @@ fn pm(v: Option<(f64, f64)>, digits: usize) -> String {
 /// The summary CSV.
 pub fn to_csv(cells: &[CellSummary]) -> String {
     let mut s = String::from(
-        "method,size,level,episodes,successes,success_rate,success_lo95,success_hi95,collisions,exits,timeouts,plan_time_ms,path_length_mean,path_length_std,clearance_mean,clearance_std,clearance_surface_mean,clearance_surface_std,smoothness_mean,smoothness_std,energy_j_mean,energy_j_std\n",
+        "method,size,level,episodes,successes,success_rate,success_lo95,success_hi95,collisions,exits,timeouts,plan_time_ms,path_length_mean,path_length_std,clearance_mean,clearance_std,clearance_surface_mean,clearance_surface_std,smoothness_mean,smoothness_std,energy_j_mean,energy_j_std,collisions_moving,collisions_late\n",
     );
     let f = |v: Option<(f64, f64)>| match v {
         Some((m, sd)) => format!("{m},{sd}"),
@@ -113,7 +133,7 @@ pub fn to_csv(cells: &[CellSummary]) -> String {
     for c in cells {
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             c.method,
             c.size,
             c.level,
@@ -130,7 +150,9 @@ pub fn to_csv(cells: &[CellSummary]) -> String {
             f(c.clearance),
             f(c.clearance_surface),
             f(c.smoothness),
-            f(c.energy_j)
+            f(c.energy_j),
+            c.collisions_moving,
+            c.collisions_late
         );
     }
     s
@@ -175,6 +197,33 @@ pub fn to_markdown(cells: &[CellSummary], paper: Option<PaperLookup<'_>>) -> Str
             );
         }
     }
+    s.push_str(&failures_markdown(cells));
+    s
+}
+
+/// How the episodes that did not succeed ended, per cell: collisions split by what was hit
+/// (moving or static obstacle) and by the warning the beams gave.
+pub fn failures_markdown(cells: &[CellSummary]) -> String {
+    let mut s = String::from(
+        "\n#### Failures\n\nA late collision is with an obstacle that no beam returned from until less than 1 s before \
+         contact (the time a full-rate turn needs to move 0.27 m aside), or never.\n\n\
+         | Size | Env | Method | Collisions | with moving | late | Exits | Timeouts | n |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for c in cells {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            c.size,
+            c.level,
+            c.method,
+            c.collisions,
+            c.collisions_moving,
+            c.collisions_late,
+            c.exits,
+            c.timeouts,
+            c.episodes
+        );
+    }
     s
 }
 
@@ -197,6 +246,7 @@ mod tests {
             smoothness: 0.5,
             plan_time_ms: 0.01,
             energy_j: 40.0,
+            contact: None,
         }
     }
 

@@ -40,6 +40,53 @@ pub struct Randomization {
     pub yaw_time_constant_s: Option<(f64, f64)>,
     /// Obstacle speeds scaled by a factor drawn uniformly from [lo, hi].
     pub obstacle_speed_scale: Option<(f64, f64)>,
+    /// Curriculum beyond the paper: an extra static cylinder on the straight line to the
+    /// episode's target, in a fraction of the episodes (off by default).
+    pub blocker: Option<Blocker>,
+}
+
+/// An extra static cylinder placed on the straight line from the start to the episode's
+/// target, so that head-on encounters (rare among randomly placed obstacles, and the
+/// single-obstacle test of issue 5) are part of training.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Blocker {
+    /// Probability per episode (in [0, 1], default 0.5).
+    pub prob: f64,
+    /// Position along the start-target segment as a fraction drawn uniformly from
+    /// [lo, hi] (each in [0, 1], lo <= hi; default [0.3, 0.7]).
+    pub along: (f64, f64),
+    /// Distance from the start (m) below which the fraction is raised, so the vehicle
+    /// never starts inside it or too close to turn (in [0, 10], default 0.6).
+    pub min_from_start_m: f64,
+    /// Lateral offset from the line drawn uniformly from [-v, v] (m, in [0, 2], default 0.1).
+    pub lateral_m: f64,
+    /// Radius (m, in (0, 2], default 0.2, the paper's cylinders).
+    pub radius: f64,
+}
+
+impl Default for Blocker {
+    fn default() -> Self {
+        Self { prob: 0.5, along: (0.3, 0.7), min_from_start_m: 0.6, lateral_m: 0.1, radius: 0.2 }
+    }
+}
+
+impl Blocker {
+    /// Validates ranges; errors name the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check_range("randomization.blocker.prob", self.prob, 0.0, 1.0)?;
+        check_range("randomization.blocker.along", self.along.0, 0.0, 1.0)?;
+        check_range("randomization.blocker.along", self.along.1, self.along.0, 1.0)?;
+        check_range("randomization.blocker.min_from_start_m", self.min_from_start_m, 0.0, 10.0)?;
+        check_range("randomization.blocker.lateral_m", self.lateral_m, 0.0, 2.0)?;
+        if !(self.radius > 0.0 && self.radius <= 2.0) {
+            return Err(ConfigError::new(
+                "randomization.blocker.radius",
+                format!("must be in (0, 2], got {}", self.radius),
+            ));
+        }
+        Ok(())
+    }
 }
 
 impl Randomization {
@@ -65,6 +112,9 @@ impl Randomization {
                 check_range(name, a, lo, hi)?;
                 check_range(name, b, a, hi)?;
             }
+        }
+        if let Some(b) = &self.blocker {
+            b.validate()?;
         }
         Ok(())
     }

@@ -6,7 +6,7 @@ use crate::observer::Observer;
 use crate::reward::{reward, StepEnd};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use trinav_core::ConfigError;
+use trinav_core::{ConfigError, Vec2};
 use trinav_ppo::{Env, Step};
 use trinav_sim::{Motion, ObstacleSpec, Scenario, Sim, SimOptions, Termination};
 
@@ -86,8 +86,9 @@ pub fn sample_world(dist: &WorldDistribution, rng: &mut ChaCha8Rng) -> (Scenario
     (scenario, target)
 }
 
-/// Applies domain randomisation to a scenario.
-pub fn randomize(s: &mut Scenario, r: &Randomization, rng: &mut ChaCha8Rng) {
+/// Applies domain randomisation (and the blocker curriculum, which needs the episode's
+/// target index) to a scenario.
+pub fn randomize(s: &mut Scenario, target: usize, r: &Randomization, rng: &mut ChaCha8Rng) {
     if let Some(v) = r.range_noise_std {
         s.sensors.range_noise_std = v;
     }
@@ -115,6 +116,31 @@ pub fn randomize(s: &mut Scenario, r: &Randomization, rng: &mut ChaCha8Rng) {
             }
         }
     }
+    if let Some(b) = &r.blocker {
+        // Draws happen whether or not the blocker is placed, so one episode's choice does
+        // not shift the others' randomness.
+        let place = rng.random::<f64>() < b.prob;
+        let u: f64 = rng.random();
+        let w: f64 = rng.random();
+        let start = Vec2::new(s.start.x, s.start.y);
+        let goal = Vec2::new(s.targets[target].x, s.targets[target].y);
+        let len = (goal - start).norm();
+        if place && len > 0.0 {
+            let dir = (goal - start) * (1.0 / len);
+            let normal = Vec2::new(-dir.y, dir.x);
+            let frac = b.along.0 + (b.along.1 - b.along.0) * u;
+            let along = (frac * len).max(b.min_from_start_m);
+            let lateral = b.lateral_m * (2.0 * w - 1.0);
+            let c = start + dir * along + normal * lateral;
+            // Never on the start or the target: the vehicle disc and the capture disc stay
+            // clear of it (otherwise the episode is left without a blocker).
+            let clear_start = (c - start).norm() > b.radius + 0.2;
+            let clear_goal = (c - goal).norm() > b.radius + s.targets[target].radius + 0.1;
+            if clear_start && clear_goal {
+                s.obstacles.push(ObstacleSpec::cylinder(c.x, c.y, b.radius));
+            }
+        }
+    }
 }
 
 fn workspace_diagonal(s: &Scenario) -> f64 {
@@ -138,7 +164,7 @@ impl Env for NavEnv {
     fn reset(&mut self, seed: u64, obs: &mut [f32]) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let (mut scenario, target) = sample_world(&self.cfg.world, &mut rng);
-        randomize(&mut scenario, &self.cfg.randomization, &mut rng);
+        randomize(&mut scenario, target, &self.cfg.randomization, &mut rng);
         let opts = SimOptions {
             dynamics: self.cfg.dynamics,
             sensor_noise: self.cfg.sensor_noise,

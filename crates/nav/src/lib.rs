@@ -13,7 +13,7 @@ pub mod reward;
 pub mod state;
 pub mod train;
 
-pub use config::{NavEnvConfig, Randomization, WorldDistribution};
+pub use config::{Blocker, NavEnvConfig, Randomization, WorldDistribution};
 pub use env::NavEnv;
 pub use learned::{LearnedError, LearnedPlanner};
 pub use meta::{EnvMeta, MetaError};

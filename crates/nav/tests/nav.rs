@@ -174,3 +174,62 @@ fn config_toml_roundtrip() {
     assert_eq!(back, cfg, "{s}");
     assert!(toml::from_str::<NavEnvConfig>("bogus = 1").is_err());
 }
+
+#[test]
+fn blocker_curriculum_puts_one_cylinder_on_the_line() {
+    use rand::SeedableRng;
+    use trinav_nav::env::{randomize, sample_world};
+    use trinav_nav::{Blocker, Randomization};
+    use trinav_sim::ObstacleSpec;
+    let world = trinav_nav::WorldDistribution::PaperTraining;
+    let on =
+        Randomization { blocker: Some(Blocker { prob: 1.0, ..Default::default() }), ..Default::default() };
+    let off =
+        Randomization { blocker: Some(Blocker { prob: 0.0, ..Default::default() }), ..Default::default() };
+    let mut placed = 0;
+    for seed in 0..50u64 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let (base, target) = sample_world(&world, &mut rng);
+        let (mut with, mut without) = (base.clone(), base.clone());
+        randomize(&mut with, target, &on, &mut rand_chacha::ChaCha8Rng::seed_from_u64(seed));
+        randomize(&mut without, target, &off, &mut rand_chacha::ChaCha8Rng::seed_from_u64(seed));
+        assert_eq!(without.obstacles, base.obstacles, "prob 0 adds nothing");
+        if with.obstacles.len() == base.obstacles.len() {
+            continue;
+        }
+        assert_eq!(with.obstacles.len(), base.obstacles.len() + 1);
+        placed += 1;
+        let ObstacleSpec::Cylinder { x, y, radius, motion } = *with.obstacles.last().unwrap() else {
+            panic!("the blocker is a cylinder")
+        };
+        assert_eq!((radius, motion), (0.2, None));
+        let (sx, sy) = (with.start.x, with.start.y);
+        let (tx, ty) = (with.targets[target].x, with.targets[target].y);
+        let len = (tx - sx).hypot(ty - sy);
+        let (dx, dy) = ((tx - sx) / len, (ty - sy) / len);
+        let along = (x - sx) * dx + (y - sy) * dy;
+        let lateral = -(x - sx) * dy + (y - sy) * dx;
+        assert!(lateral.abs() <= 0.1 + 1e-12, "lateral {lateral}");
+        assert!(along >= 0.6 - 1e-12 && along <= 0.7 * len + 1e-12, "along {along} of {len}");
+        assert!(along >= 0.3 * len - 1e-12);
+        // The generated world with the blocker is still a valid scenario.
+        trinav_sim::Sim::new(&with, target, &Default::default()).unwrap();
+    }
+    // 20 x 20 targets are far away: nothing prevents placement.
+    assert_eq!(placed, 50);
+}
+
+#[test]
+fn blocker_out_of_range_is_refused_by_name() {
+    let mut cfg = NavEnvConfig::default();
+    cfg.randomization.blocker = Some(trinav_nav::Blocker { prob: 1.5, ..Default::default() });
+    assert_eq!(NavEnv::new(cfg.clone()).err().unwrap().field, "randomization.blocker.prob");
+    cfg.randomization.blocker = Some(trinav_nav::Blocker { along: (0.7, 0.3), ..Default::default() });
+    assert_eq!(NavEnv::new(cfg.clone()).err().unwrap().field, "randomization.blocker.along");
+    cfg.randomization.blocker = Some(trinav_nav::Blocker { radius: f64::NAN, ..Default::default() });
+    assert_eq!(NavEnv::new(cfg).err().unwrap().field, "randomization.blocker.radius");
+    let toml = "[randomization]\nblocker = { prob = 0.25, lateral_m = 0.3 }\n";
+    let cfg: NavEnvConfig = toml::from_str(toml).unwrap();
+    assert_eq!(cfg.randomization.blocker.unwrap().lateral_m, 0.3);
+    assert!(toml::from_str::<NavEnvConfig>("[randomization]\nblocker = { p = 1 }\n").is_err());
+}

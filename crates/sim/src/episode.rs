@@ -66,6 +66,50 @@ pub struct EpisodeSummary {
     pub final_state: FinalState,
     /// One record per control step (empty when recording is off).
     pub records: Vec<StepRecord>,
+    /// What was hit, when the episode ended in a collision.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact: Option<Contact>,
+}
+
+/// What kind of obstacle a collision was with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ObstacleKind {
+    /// A static cylinder.
+    Static,
+    /// A moving cylinder (linear or pendulum motion).
+    Moving,
+    /// A wall.
+    Wall,
+}
+
+impl ObstacleKind {
+    /// `static`, `moving` or `wall`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            ObstacleKind::Static => "static",
+            ObstacleKind::Moving => "moving",
+            ObstacleKind::Wall => "wall",
+        }
+    }
+}
+
+/// The obstacle a collision was with, and how long before contact a beam first returned
+/// from it: with no or too little warning no planner on these readings could have avoided
+/// it (only pose, target and ranges reach the sparse planners).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Contact {
+    /// Index in the scenario's obstacle list.
+    pub obstacle: usize,
+    /// Its kind.
+    pub kind: ObstacleKind,
+    /// Direction of the obstacle's nearest surface point in the body frame at contact
+    /// (rad, CCW from forward, in (-pi, pi]).
+    pub bearing: f64,
+    /// Warning time: control steps between the first step at which a beam returned from
+    /// this obstacle (the reading came from its surface; noise and dropouts included) and
+    /// the contact; `None` if no beam ever did.
+    pub warning_steps: Option<usize>,
 }
 
 /// The vehicle state when the episode ended.
@@ -149,7 +193,9 @@ pub fn run_episode_with(
     let mut shapes: Vec<Shape> = Vec::new();
     let dyn_idx: Vec<usize> =
         sim.world().obstacles().iter().enumerate().filter(|(_, o)| o.is_dynamic()).map(|(i, _)| i).collect();
+    let mut first_seen: Vec<Option<usize>> = vec![None; sim.world().obstacles().len()];
     while sim.termination().is_none() {
+        mark_seen(sim, &mut first_seen);
         let t0 = opts.time_planner.then(std::time::Instant::now);
         let r_cmd = planner.plan(&sim.planner_input());
         let plan_time_s = t0.map_or(0.0, |t| t.elapsed().as_secs_f64());
@@ -190,6 +236,8 @@ pub fn run_episode_with(
         sim.step(r_cmd)?;
     }
     let s = sim.state();
+    let contact =
+        (sim.termination() == Some(Termination::Collision)).then(|| contact(sim, &first_seen)).flatten();
     Ok(EpisodeSummary {
         // The loop ends only once a termination is set.
         termination: sim.termination().unwrap_or(Termination::Timeout),
@@ -197,5 +245,57 @@ pub fn run_episode_with(
         energy_j: sim.energy_j(),
         final_state: FinalState::of(sim.time(), &s),
         records,
+        contact,
     })
+}
+
+/// Notes, for every beam that returned at this step, which obstacle the return came
+/// from: the first obstacle along the beam from the true pose (noise changes the distance
+/// read, not which surface it came from; a dropout returns nothing).
+fn mark_seen(sim: &Sim, first_seen: &mut [Option<usize>]) {
+    let pose = sim.pose();
+    let w = sim.world();
+    for (beam, reading) in sim.beams().iter().zip(sim.ranges()) {
+        if reading.is_none() {
+            continue;
+        }
+        let o = pose.body_to_world(trinav_core::Vec2::new(beam.mount_x, beam.mount_y));
+        let d = trinav_core::Vec2::from_angle(pose.yaw + beam.angle);
+        let mut best: Option<(usize, f64)> = None;
+        for i in 0..first_seen.len() {
+            if let Some(t) = w.shape(i).ray_cast(o, d) {
+                if t <= sim.max_range() && best.is_none_or(|(_, b)| t < b) {
+                    best = Some((i, t));
+                }
+            }
+        }
+        if let Some((i, _)) = best {
+            first_seen[i].get_or_insert(sim.step_index());
+        }
+    }
+}
+
+/// The obstacle in contact with the vehicle disc at the end of a collision episode.
+fn contact(sim: &Sim, first_seen: &[Option<usize>]) -> Option<Contact> {
+    let pose = sim.pose();
+    let p = pose.position();
+    let i = sim.world().disc_contact(p, sim.scenario().vehicle.body_radius)?;
+    let spec = &sim.world().obstacles()[i];
+    let kind = match spec {
+        _ if spec.is_dynamic() => ObstacleKind::Moving,
+        crate::ObstacleSpec::Cylinder { .. } => ObstacleKind::Static,
+        crate::ObstacleSpec::Wall { .. } => ObstacleKind::Wall,
+    };
+    let nearest = match sim.world().shape(i) {
+        Shape::Circle(c) => c.c,
+        Shape::Segment(s) => {
+            let ab = s.b - s.a;
+            let l2 = ab.norm2();
+            let t = if l2 > 0.0 { ((p - s.a).dot(ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
+            s.a + ab * t
+        }
+    };
+    let v = nearest - p;
+    let bearing = trinav_core::wrap_angle(v.y.atan2(v.x) - pose.yaw);
+    Some(Contact { obstacle: i, kind, bearing, warning_steps: first_seen[i].map(|s| sim.step_index() - s) })
 }

@@ -23,7 +23,8 @@ pub mod world;
 
 pub use dynamics::{Dynamics, DynamicsKind, Setpoint, VehicleState};
 pub use episode::{
-    run_episode, run_episode_with, DynamicObs, EpisodeOptions, EpisodeSummary, FinalState, StepRecord,
+    run_episode, run_episode_with, Contact, DynamicObs, EpisodeOptions, EpisodeSummary, FinalState,
+    ObstacleKind, StepRecord,
 };
 pub use kinematic::{Kinematic, KinematicConfig, KINEMATIC_YAW_TIME_CONSTANT_S};
 pub use obstacle::{Motion, ObstacleSpec};

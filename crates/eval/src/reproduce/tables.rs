@@ -276,6 +276,8 @@ mod tests {
             successes: k,
             success: wilson(k, n, Z95),
             collisions: n - k,
+            collisions_moving: 0,
+            collisions_late: 0,
             exits: 0,
             timeouts: 0,
             plan_time_ms: 0.25,
