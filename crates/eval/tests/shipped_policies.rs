@@ -40,3 +40,34 @@ fn shipped_policies_fly_through_the_registry() {
         assert!(s.steps > 5, "{method}: {} steps", s.steps);
     }
 }
+
+/// Issue 5, item 7, for the learned planners: the single obstacle on the line to the
+/// target (`crates/planners/tests/avoid.rs` passes it for MPC, DWA, APF and the oracle).
+/// The shipped policies FAIL it (docs/training.md, "The learned policies do not avoid a
+/// single obstacle on the line"), so the test is ignored; run it with
+/// `cargo test -p trinav-eval --test shipped_policies -- --ignored` to check a new policy.
+#[test]
+#[ignore = "known failure: the shipped policies collide (issue 5, docs/training.md)"]
+fn shipped_policies_pass_a_single_obstacle_on_the_line() {
+    let sc = trinav_sim::Scenario::from_toml_str(
+        r#"
+workspace = { x_min = -2.5, x_max = 2.5, y_min = -2.5, y_max = 2.5 }
+start = { x = 0.0, y = 0.0, yaw = 0.0 }
+targets = [{ x = 2.0, y = 0.0 }]
+obstacles = [{ shape = "cylinder", x = 1.0, y = 0.0, radius = 0.2 }]
+"#,
+    )
+    .unwrap();
+    let registry = Registry::new(policies());
+    let mut failed = Vec::new();
+    for method in ["ppo-standard", "ppo-enhanced", "ppo-nomap", "ppo-nomap-sshape"] {
+        let mut planner = registry.make(method, &sc).unwrap();
+        let opts = SimOptions { sensor_noise: false, ..SimOptions::default() };
+        let mut sim = Sim::new(&sc, 0, &opts).unwrap();
+        let s = run_episode(&mut sim, planner.as_mut()).unwrap();
+        if !s.success() {
+            failed.push(format!("{method}: {:?} after {} steps", s.termination, s.steps));
+        }
+    }
+    assert!(failed.is_empty(), "{failed:?}");
+}

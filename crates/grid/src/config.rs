@@ -29,6 +29,10 @@ pub enum TargetCombine {
     /// paper). Same as `min` wherever the cell holds no obstacle; keeps obstacle hills that
     /// are stronger than the valley's tail near the target.
     Strongest,
+    /// The target is not marked (beyond the paper): the map holds obstacles only, and the
+    /// policy learns of the target from l and Psi alone. The reward's F(t) then never sees
+    /// min(G) < 0, so its obstacle branch applies throughout.
+    None,
 }
 
 /// Block reduction from G (n x n) to the features g (m x m).

@@ -96,12 +96,15 @@ impl GridMap {
             }
         }
         if let Some((tx, ty)) = target {
-            let (bx, by) = p1.to_body(tx, ty);
             let op = match self.cfg.target_combine {
-                TargetCombine::Min => Combine::MinNeg,
-                TargetCombine::Strongest => Combine::StrongestNeg,
+                TargetCombine::Min => Some(Combine::MinNeg),
+                TargetCombine::Strongest => Some(Combine::StrongestNeg),
+                TargetCombine::None => None,
             };
-            self.mark_body(p1, bx, by, op);
+            if let Some(op) = op {
+                let (bx, by) = p1.to_body(tx, ty);
+                self.mark_body(p1, bx, by, op);
+            }
         }
         let m = self.cfg.reduce_to;
         match &mut self.engine {

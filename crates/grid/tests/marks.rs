@@ -259,3 +259,26 @@ fn target_combine_min_erases_nearby_hills_strongest_keeps_them() {
         assert!(valley_min < -0.9 && valley_strong < -0.9, "{mode:?}: {valley_min} {valley_strong}");
     }
 }
+
+/// `target_combine = "none"`: the same step leaves no valley anywhere (nothing negative),
+/// and the obstacle hill is exactly what `strongest` keeps.
+#[test]
+fn target_combine_none_marks_no_target() {
+    for mode in MODES {
+        let run = |tc| {
+            let mut map = GridMap::new(GridConfig { target_combine: tc, ..cfg(mode) }).unwrap();
+            map.reset(0.0, 0.0, 0.0);
+            map.step(0.0, 0.0, 0.0, &beams([Some(0.6), None, None]), Some((0.6, 0.3)));
+            grid_of(&mut map)
+        };
+        let none = run(TargetCombine::None);
+        let strong = run(TargetCombine::Strongest);
+        assert!(none.iter().all(|&v| v >= 0.0), "{mode:?}: a negative cell without a target mark");
+        let hill = (64 + 38) * 128 + 64;
+        assert_eq!(none[hill], strong[hill]);
+        assert_eq!(
+            GridConfig::from_toml_str("target_combine = \"none\"").unwrap().target_combine,
+            TargetCombine::None
+        );
+    }
+}

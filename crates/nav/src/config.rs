@@ -146,6 +146,9 @@ pub struct NavEnvConfig {
     /// SPEC 8's |e| / pi (beyond the paper; default false). The reward's nu_angle always
     /// uses |e| / pi.
     pub signed_bearing: bool,
+    /// With the map, also give the policy the normalised ranges at t and t-1 after the
+    /// 68 inputs (74 with three beams; beyond the paper; default false).
+    pub map_with_ranges: bool,
 }
 
 impl Default for NavEnvConfig {
@@ -161,6 +164,7 @@ impl Default for NavEnvConfig {
             sensor_noise: true,
             randomization: Randomization::default(),
             signed_bearing: false,
+            map_with_ranges: false,
         }
     }
 }

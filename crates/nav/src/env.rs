@@ -39,7 +39,8 @@ impl NavEnv {
         .map_err(|e| ConfigError::new("grid", e.to_string()))?
         // F(t) is weighted by c3; with c3 = 0 its grid pass is skipped.
         .with_grid_stats(cfg.reward.c3 != 0.0)
-        .with_signed_bearing(cfg.signed_bearing);
+        .with_signed_bearing(cfg.signed_bearing)
+        .with_ranges_after_map(cfg.map_with_ranges);
         Ok(Self {
             obs_len: observer.obs_len(),
             observer,

@@ -66,7 +66,8 @@ impl LearnedPlanner {
         let observer = Observer::new(meta.grid.clone(), beams, max_range)
             .map_err(|e| LearnedError::Grid(e.to_string()))?
             .with_grid_stats(false)
-            .with_signed_bearing(meta.signed_bearing);
+            .with_signed_bearing(meta.signed_bearing)
+            .with_ranges_after_map(meta.map_with_ranges);
         if observer.obs_len() != meta.obs_len || policy.obs_dim() != meta.obs_len {
             return Err(MetaError::Mismatch {
                 field: "obs_len".into(),

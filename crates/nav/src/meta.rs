@@ -37,6 +37,10 @@ pub struct EnvMeta {
     /// checkpoints: false).
     #[serde(default)]
     pub signed_bearing: bool,
+    /// With the map, the ranges at t and t-1 follow the 68 inputs (absent in older
+    /// checkpoints: false).
+    #[serde(default)]
+    pub map_with_ranges: bool,
 }
 
 /// A checkpoint that does not fit the environment.
@@ -77,6 +81,7 @@ impl EnvMeta {
             sshape_in_training: cfg.sshape,
             obs_len,
             signed_bearing: cfg.signed_bearing,
+            map_with_ranges: cfg.use_map && cfg.map_with_ranges,
         }
     }
 

@@ -3,7 +3,7 @@
 //! built by exactly the code that built it in training.
 
 use crate::reward::GridTerm;
-use crate::state::{obs_len, target_terms_signed, write_map_state, write_nomap_state};
+use crate::state::{obs_len, target_terms_signed, write_map_state, write_nomap_state, write_ranges};
 use trinav_core::{Beam, Pose2, RangeReading, Vec2};
 use trinav_grid::{BeamSample, GridConfig, GridError, GridMap};
 
@@ -38,6 +38,8 @@ pub struct Observer {
     grid_stats: bool,
     /// Psi in the state is e / pi (signed) instead of |e| / pi.
     signed_bearing: bool,
+    /// With the map, the ranges at t and t-1 follow the map state.
+    map_ranges: bool,
 }
 
 impl Observer {
@@ -65,6 +67,7 @@ impl Observer {
             half_diag_m,
             grid_stats: true,
             signed_bearing: false,
+            map_ranges: false,
         })
     }
 
@@ -72,6 +75,13 @@ impl Observer {
     /// SPEC 8's |e| / pi). The reward always reads |e| / pi.
     pub fn with_signed_bearing(mut self, on: bool) -> Self {
         self.signed_bearing = on;
+        self
+    }
+
+    /// With the map, append the normalised ranges at t and t-1 to the state (beyond
+    /// SPEC 8; default false). No effect without the map, whose state has them already.
+    pub fn with_ranges_after_map(mut self, on: bool) -> Self {
+        self.map_ranges = on && self.grid.is_some();
         self
     }
 
@@ -92,6 +102,7 @@ impl Observer {
     pub fn obs_len(&self) -> usize {
         let features = self.grid.as_ref().map(|g| g.config().feature_len()).unwrap_or(0);
         obs_len(self.grid.is_some(), features, self.beams.len())
+            + if self.map_ranges { 2 * self.beams.len() } else { 0 }
     }
 
     /// Whether the state includes the grid map.
@@ -143,7 +154,11 @@ impl Observer {
                     s.range = *r;
                 }
                 g.step(pose.x, pose.y, pose.yaw, &self.samples, Some((target.x, target.y)));
-                write_map_state(out, g.features(), l, psi_state, self.l_prev, self.psi_prev);
+                let m = g.features().len() + 4;
+                write_map_state(&mut out[..m], g.features(), l, psi_state, self.l_prev, self.psi_prev);
+                if self.map_ranges {
+                    write_ranges(&mut out[m..], ranges, &self.ranges_prev, self.max_range);
+                }
                 if self.grid_stats {
                     let st = g.stats();
                     let d = st.argmax_body.0.hypot(st.argmax_body.1) / self.half_diag_m;

@@ -3,7 +3,8 @@
 //! With the map (68 inputs at the defaults): `g` (m*m grid features, row-major) followed by
 //! `l(t), Psi(t), l(t-1), Psi(t-1)`. Without the map (10 inputs with three beams):
 //! `l(t), Psi(t), l(t-1), Psi(t-1)`, then the ranges at t, then the ranges at t-1, each
-//! divided by the max range, "no return" = 1.
+//! divided by the max range, "no return" = 1. Beyond the paper, `map_with_ranges` appends
+//! the ranges at t and t-1 to the with-map state (74 inputs).
 
 use serde::{Deserialize, Serialize};
 use trinav_core::{error::check_range, ConfigError, Pose2, RangeReading, Vec2};
@@ -102,12 +103,18 @@ pub fn write_nomap_state(
     out[1] = psi as f32;
     out[2] = l_prev as f32;
     out[3] = psi_prev as f32;
+    write_ranges(&mut out[4..], ranges, ranges_prev, max_range);
+}
+
+/// Writes the normalised ranges at t, then at t-1, into `out` (length `2 * ranges.len()`):
+/// the tail of the no-map state, and of the with-map state with `map_with_ranges`.
+pub fn write_ranges(out: &mut [f32], ranges: &[RangeReading], ranges_prev: &[RangeReading], max_range: f64) {
     let k = ranges.len();
     for (i, r) in ranges.iter().enumerate() {
-        out[4 + i] = normalised_range(*r, max_range);
+        out[i] = normalised_range(*r, max_range);
     }
     for (i, r) in ranges_prev.iter().enumerate() {
-        out[4 + k + i] = normalised_range(*r, max_range);
+        out[k + i] = normalised_range(*r, max_range);
     }
 }
 

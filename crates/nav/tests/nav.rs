@@ -80,6 +80,44 @@ fn learned_planner_follows_the_checkpoints_signed_bearing() {
     assert!(obs.iter().any(|o| o[65] < 0.0), "signed Psi never negative");
 }
 
+#[test]
+fn learned_planner_follows_the_checkpoints_map_with_ranges() {
+    let cfg = NavEnvConfig { map_with_ranges: true, ..NavEnvConfig::default() };
+    assert_eq!(NavEnv::new(cfg.clone()).unwrap().obs_dim(), 74);
+    let obs = parity(cfg.clone(), "same-obs-ranges");
+    // The tail holds ranges in [0, 1]; the 20 x 20 m training world has cylinders within 4 m at
+    // some step, so some reading is below 1; t-1 is the previous step's t.
+    assert!(obs.iter().all(|o| o[68..].iter().all(|v| (0.0..=1.0).contains(v))));
+    // The tail is the simulator's readings / max range, "no return" = 1.
+    let mut env = NavEnv::new(cfg.clone()).unwrap();
+    let mut o = vec![0.0; 74];
+    let mut returns = 0;
+    for seed in 0..20 {
+        env.reset(seed, &mut o);
+        for _ in 0..100 {
+            let want: Vec<f32> = env
+                .sim()
+                .unwrap()
+                .ranges()
+                .iter()
+                .map(|r| r.map_or(1.0, |d| (d / 4.0).min(1.0) as f32))
+                .collect();
+            assert_eq!(&o[68..71], &want[..]);
+            returns += want.iter().filter(|&&v| v < 1.0).count();
+            if env.step(&[0.4], &mut o).terminated {
+                break;
+            }
+        }
+    }
+    assert!(returns > 0, "no beam returned in 20 episodes");
+    for w in obs.windows(2) {
+        assert_eq!(w[1][71..74], w[0][68..71]);
+    }
+    // Without the map the option changes nothing (the 10 inputs hold the ranges already).
+    let nomap = NavEnvConfig { use_map: false, map_with_ranges: true, ..NavEnvConfig::default() };
+    assert_eq!(NavEnv::new(nomap).unwrap().obs_dim(), 10);
+}
+
 /// Drive the env with the policy's own actions, and run the learned planner on the
 /// simulator's planner input at the same time: the commands must agree exactly. Returns the
 /// observations seen.
@@ -90,7 +128,7 @@ fn parity(cfg: NavEnvConfig, name: &str) -> Vec<Vec<f32>> {
     let mut env = NavEnv::new(cfg).unwrap();
     let beams = Beam::default_three();
     let mut lp = LearnedPlanner::from_policy(policy.clone(), "p", &beams, 4.0, None).unwrap();
-    let mut obs = vec![0.0; 68];
+    let mut obs = vec![0.0; env.obs_dim()];
     env.reset(3, &mut obs);
     let diag = {
         let ws = &env.sim().unwrap().scenario().workspace;
