@@ -87,7 +87,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             "dynamics": args.dynamics, "seed": seed, "termination": s.termination,
             "steps": s.steps, "time_s": s.final_state.t, "path_length_m": s.path_length(),
             "energy_j": s.energy_j, "mean_clearance_centre_m": mean_clear,
-            "mean_plan_time_ms": s.mean_plan_time_s().map(|t| t * 1e3),
+            "mean_plan_time_ms": s.mean_plan_time_s().map(|t| t * 1e3), "contact": s.contact,
         });
         println!("{v}");
     } else {
@@ -112,6 +112,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             s.energy_j,
             mean_clear.map_or("n/a".into(), |c| format!("{c:.2} m"))
         );
+        if let Some(c) = &s.contact {
+            println!(
+                "hit obstacle {} ({}) at bearing {:.0} deg (body frame, + = left); {}",
+                c.obstacle,
+                c.kind.as_str(),
+                c.bearing.to_degrees(),
+                c.warning_steps.map_or("no beam ever returned from it".to_string(), |w| format!(
+                    "a beam first returned from it {w} steps ({:.1} s) before",
+                    w as f64 * sc.vehicle.dt
+                ))
+            );
+        }
     }
     Ok(())
 }

@@ -30,8 +30,8 @@ pub enum TargetCombine {
     /// are stronger than the valley's tail near the target.
     Strongest,
     /// The target is not marked (beyond the paper): the map holds obstacles only, and the
-    /// policy learns of the target from l and Psi alone. The reward's F(t) then never sees
-    /// min(G) < 0, so its obstacle branch applies throughout.
+    /// policy learns of the target from l and Psi alone. The navigation reward then tells
+    /// "target in the grid" geometrically (trinav-nav's observer), not from min(G) < 0.
     None,
 }
 

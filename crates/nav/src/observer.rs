@@ -5,7 +5,7 @@
 use crate::reward::GridTerm;
 use crate::state::{obs_len, target_terms_signed, write_map_state, write_nomap_state, write_ranges};
 use trinav_core::{Beam, Pose2, RangeReading, Vec2};
-use trinav_grid::{BeamSample, GridConfig, GridError, GridMap};
+use trinav_grid::{BeamSample, GridConfig, GridError, GridMap, TargetCombine};
 
 /// What one observation step measured, in full precision, for the reward.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -162,7 +162,22 @@ impl Observer {
                 if self.grid_stats {
                     let st = g.stats();
                     let d = st.argmax_body.0.hypot(st.argmax_body.1) / self.half_diag_m;
-                    GridTerm { min: st.min as f64, max: st.max as f64, d_obs: d.clamp(0.0, 1.0) }
+                    let min = if g.config().target_combine == TargetCombine::None {
+                        // No valley is marked, so min(G) cannot say whether the target is
+                        // in the grid: answer it geometrically, with the mark's own check
+                        // (its cell in [0, n)), so F(t) keeps the paper's two branches.
+                        let b = pose.world_to_body(target);
+                        let (u, v) = g.body_to_cell(b.x, b.y);
+                        let n = g.config().n as f64;
+                        if (0.0..n).contains(&u) && (0.0..n).contains(&v) {
+                            -1.0
+                        } else {
+                            0.0
+                        }
+                    } else {
+                        st.min as f64
+                    };
+                    GridTerm { min, max: st.max as f64, d_obs: d.clamp(0.0, 1.0) }
                 } else {
                     GridTerm { min: 0.0, max: 0.0, d_obs: 1.0 }
                 }

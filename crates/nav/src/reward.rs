@@ -67,7 +67,8 @@ pub enum StepEnd {
 /// The behavior-grid quantities the reward reads.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridTerm {
-    /// min(G): negative when the target valley is inside the grid.
+    /// min(G): negative when the target valley is inside the grid (with the grid's
+    /// `target_combine = "none"`, -1 when the target is inside the grid, else 0).
     pub min: f64,
     /// max(G): the strongest obstacle hill.
     pub max: f64,

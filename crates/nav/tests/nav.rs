@@ -271,3 +271,48 @@ fn blocker_out_of_range_is_refused_by_name() {
     assert_eq!(cfg.randomization.blocker.unwrap().lateral_m, 0.3);
     assert!(toml::from_str::<NavEnvConfig>("[randomization]\nblocker = { p = 1 }\n").is_err());
 }
+
+#[test]
+fn without_a_target_mark_the_reward_still_knows_when_the_target_is_in_the_grid() {
+    use trinav_core::{Pose2, Vec2};
+    use trinav_grid::TargetCombine;
+    let beams = Beam::default_three();
+    let cfg = |tc| GridConfig { target_combine: tc, coverage_m: 4.0, ..Default::default() };
+    let pose = Pose2::new(0.0, 0.0, 0.5);
+    let at = |d: f64| pose.body_to_world(Vec2::new(d, 0.3));
+    let mut out = vec![0.0; 68];
+    for (tc, d, want_negative) in [
+        (TargetCombine::None, 1.0, true),
+        (TargetCombine::None, 2.5, false),
+        (TargetCombine::Min, 1.0, true),
+        (TargetCombine::Min, 2.5, false),
+    ] {
+        let mut obs = trinav_nav::Observer::new(Some(cfg(tc)), &beams, 4.0).unwrap();
+        let g = obs.reset(pose, &[None, None, None], at(d), 10.0, &mut out);
+        assert_eq!(g.min < 0.0, want_negative, "{tc:?} target {d} m ahead: min {}", g.min);
+        if tc == TargetCombine::None {
+            assert!(out[..64].iter().all(|&v| v == 0.0), "no mark at all");
+        }
+    }
+}
+
+#[test]
+fn the_beyond_paper_configs_parse_and_differ_from_their_presets_as_documented() {
+    use trinav_nav::presets::preset;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs");
+    for (file, base) in [("avoid-map.toml", "paper-standard"), ("avoid-nomap.toml", "paper-nomap")] {
+        let text = std::fs::read_to_string(root.join(file)).unwrap();
+        let cfg: NavEnvConfig = toml::from_str(&text).unwrap_or_else(|e| panic!("{file}: {e}"));
+        NavEnv::new(cfg.clone()).unwrap_or_else(|e| panic!("{file}: {e}"));
+        // Undo the documented changes: what is left is the preset's environment.
+        let mut undone = cfg.clone();
+        assert!(undone.signed_bearing);
+        undone.signed_bearing = false;
+        assert_eq!(undone.randomization.blocker.take(), Some(trinav_nav::Blocker::default()));
+        if cfg.use_map {
+            assert_eq!(undone.grid.target_combine, trinav_grid::TargetCombine::None);
+            undone.grid.target_combine = trinav_grid::TargetCombine::Min;
+        }
+        assert_eq!(undone, preset(base).unwrap().env, "{file}");
+    }
+}

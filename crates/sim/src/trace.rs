@@ -100,6 +100,9 @@ pub struct TraceOutcome {
     pub path_length_m: f64,
     /// State after the last step.
     pub final_state: FinalState,
+    /// What a collision was with (collisions only; absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub contact: Option<crate::Contact>,
 }
 
 impl TraceOutcome {
@@ -111,6 +114,7 @@ impl TraceOutcome {
             energy_j: s.energy_j,
             path_length_m: s.path_length(),
             final_state: s.final_state,
+            contact: s.contact,
         }
     }
 }
