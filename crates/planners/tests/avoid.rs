@@ -125,3 +125,10 @@ fn mpc_with_current_readings_only_chatters_into_the_obstacle() {
     let (term, _, _) = run(&sc, &mut p);
     assert_eq!(term, Termination::Collision);
 }
+
+#[test]
+fn the_shipped_scenario_file_is_this_world() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/single-obstacle.toml");
+    let file = Scenario::from_toml_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    assert_eq!(file, Scenario::from_toml_str(SINGLE).unwrap());
+}
