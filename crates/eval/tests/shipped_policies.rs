@@ -49,15 +49,9 @@ fn shipped_policies_fly_through_the_registry() {
 #[test]
 #[ignore = "known failure: the shipped policies collide (issue 5, docs/training.md)"]
 fn shipped_policies_pass_a_single_obstacle_on_the_line() {
-    let sc = trinav_sim::Scenario::from_toml_str(
-        r#"
-workspace = { x_min = -2.5, x_max = 2.5, y_min = -2.5, y_max = 2.5 }
-start = { x = 0.0, y = 0.0, yaw = 0.0 }
-targets = [{ x = 2.0, y = 0.0 }]
-obstacles = [{ shape = "cylinder", x = 1.0, y = 0.0, radius = 0.2 }]
-"#,
-    )
-    .unwrap();
+    // The world of crates/planners/tests/avoid.rs (a test there checks the file).
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/single-obstacle.toml");
+    let sc = trinav_sim::Scenario::from_toml_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let registry = Registry::new(policies());
     let mut failed = Vec::new();
     for method in ["ppo-standard", "ppo-enhanced", "ppo-nomap", "ppo-nomap-sshape"] {
