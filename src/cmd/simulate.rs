@@ -25,7 +25,8 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     pub target: usize,
     /// Planner: goal, mpc, dwa, apf, oracle, ppo-standard, ppo-enhanced, ppo-nomap,
-    /// ppo-nomap-sshape, or policy:DIR[+sshape].
+    /// ppo-nomap-sshape, or policy:DIR[+sshape]; a classical planner takes a TOML config
+    /// as NAME:FILE.toml (e.g. dwa:my-dwa.toml) and S-shape as NAME+sshape.
     #[arg(long, default_value = "goal")]
     pub planner: String,
     /// Sensor noise (range noise, dropouts, pose noise from the scenario): on or off.

@@ -7,6 +7,8 @@
 //! | `oracle` | sees every obstacle (upper bound) |
 //! | `ppo-standard`, `ppo-enhanced`, `ppo-nomap`, `ppo-nomap-sshape` | shipped policies under `policies/<preset>/` |
 //! | `policy:DIR` | any checkpoint directory; append `+sshape` to wrap it in S-shape sensing |
+//! | `mpc:FILE.toml` (likewise `dwa`, `apf`, `oracle`, `goal`) | the planner with its config read from a TOML file (fields of its `*Config`; unknown or out-of-range fields are errors) |
+//! | `mpc+sshape`, `dwa:FILE.toml+sshape`, ... | a classical planner wrapped in S-shape sensing |
 
 use crate::runner::PlannerFactory;
 use anyhow::{bail, Context, Result};
@@ -109,14 +111,55 @@ fn boxed<P: Planner + 'static>(p: P) -> Box<dyn Planner> {
     Box::new(p)
 }
 
+/// A classical planner's config: its defaults, or a TOML file of overrides (unknown fields
+/// and out-of-range values are errors that name the field and the file).
+fn planner_config<C: serde::de::DeserializeOwned + Default>(file: Option<&str>) -> Result<C> {
+    match file {
+        None => Ok(C::default()),
+        Some(f) => {
+            let text = std::fs::read_to_string(f).with_context(|| format!("reading planner config {f}"))?;
+            toml::from_str(&text).with_context(|| format!("planner config {f}"))
+        }
+    }
+}
+
+/// Builds a classical planner (`goal`, `mpc`, `dwa`, `apf`, `oracle`), optionally from a
+/// TOML config file; `None` for any other name.
+fn classical(name: &str, file: Option<&str>) -> Result<Option<Box<dyn Planner>>> {
+    let ctx = |e: trinav_core::ConfigError| {
+        anyhow::anyhow!("{e}{}", file.map_or(String::new(), |f| format!(" (in {f})")))
+    };
+    Ok(Some(match name {
+        "goal" => boxed(GoalPlanner::new(planner_config::<GoalPlannerConfig>(file)?).map_err(ctx)?),
+        "mpc" => boxed(Mpc::new(planner_config::<MpcConfig>(file)?).map_err(ctx)?),
+        "dwa" => boxed(Dwa::new(planner_config::<DwaConfig>(file)?).map_err(ctx)?),
+        "apf" => boxed(Apf::new(planner_config::<ApfConfig>(file)?).map_err(ctx)?),
+        "oracle" => boxed(Oracle::new(planner_config::<OracleConfig>(file)?).map_err(ctx)?),
+        _ => return Ok(None),
+    }))
+}
+
 impl PlannerFactory for Registry {
     fn make(&self, method: &str, scenario: &Scenario) -> Result<Box<dyn Planner>> {
+        // `NAME+sshape`: any classical planner wrapped in S-shape sensing (SPEC 8 defaults);
+        // `NAME:FILE.toml`: its config from a file.
+        if !method.starts_with("policy:") {
+            let (base, sshape) = match method.strip_suffix("+sshape") {
+                Some(b) => (b, true),
+                None => (method, false),
+            };
+            let (name, file) = match base.split_once(':') {
+                Some((n, f)) => (n, Some(f)),
+                None => (base, None),
+            };
+            if let Some(p) = classical(name, file)? {
+                return Ok(if sshape { Box::new(SShape::new(SShapeConfig::default(), p)?) } else { p });
+            }
+            if file.is_some() {
+                bail!("`{name}:FILE` takes a config file only for goal, mpc, dwa, apf and oracle (got `{method}`)");
+            }
+        }
         Ok(match method {
-            "goal" => boxed(GoalPlanner::new(GoalPlannerConfig::default())?),
-            "mpc" => boxed(Mpc::new(MpcConfig::default())?),
-            "dwa" => boxed(Dwa::new(DwaConfig::default())?),
-            "apf" => boxed(Apf::new(ApfConfig::default())?),
-            "oracle" => boxed(Oracle::new(OracleConfig::default())?),
             m if m.starts_with("policy:") => {
                 let spec = &m["policy:".len()..];
                 let (dir, sshape) = match spec.strip_suffix("+sshape") {
@@ -133,7 +176,8 @@ impl PlannerFactory for Registry {
             m => {
                 let Some((_, preset_name)) = LEARNED_METHODS.iter().find(|(name, _)| *name == m) else {
                     bail!(
-                        "unknown method `{m}`; expected one of {} or policy:DIR[+sshape]",
+                        "unknown method `{m}`; expected one of {}, policy:DIR[+sshape], or a classical planner \
+                         with a config file and / or S-shape: mpc:FILE.toml, dwa+sshape, ...",
                         ALL_METHODS.join(", ")
                     );
                 };
@@ -145,5 +189,67 @@ impl PlannerFactory for Registry {
                 }
             }
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use trinav_sim::{run_episode, Sim, SimOptions};
+
+    fn world() -> Scenario {
+        trinav_sim::paper_cell(trinav_sim::SuiteSize::S5, trinav_sim::Level::Low, 1)
+    }
+
+    fn file(name: &str, text: &str) -> String {
+        let p = std::env::temp_dir().join(format!("trinav-registry-{}-{name}", std::process::id()));
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    }
+
+    fn commands(method: &str) -> Vec<f64> {
+        let sc = world();
+        let mut p = Registry::new(default_policies_dir()).make(method, &sc).unwrap();
+        let mut sim = Sim::new(&sc, 0, &SimOptions::default()).unwrap();
+        run_episode(&mut sim, p.as_mut()).unwrap().records.iter().map(|r| r.r_cmd).collect()
+    }
+
+    #[test]
+    fn a_config_file_changes_the_planner_and_defaults_fill_the_rest() {
+        let same = file("dwa-same.toml", "samples = 21\n");
+        let wide = file("dwa-wide.toml", "obstacle_radius_m = 0.6\nw_clearance = 4.0\n");
+        assert_eq!(commands(&format!("dwa:{same}")), commands("dwa"));
+        assert_ne!(commands(&format!("dwa:{wide}")), commands("dwa"));
+    }
+
+    #[test]
+    fn sshape_wraps_any_classical_planner() {
+        let sc = world();
+        let r = Registry::new(default_policies_dir());
+        for m in ["mpc+sshape", "dwa+sshape", "apf+sshape", "goal+sshape"] {
+            let p = r.make(m, &sc).unwrap();
+            assert!(p.name().ends_with("+sshape"), "{m}: {}", p.name());
+        }
+        // The blind goal planner commands 0 on a straight line: S-shape replaces it by a sweep.
+        assert_ne!(commands("goal+sshape"), commands("goal"));
+    }
+
+    #[test]
+    fn bad_method_specs_are_refused_with_the_reason() {
+        let sc = world();
+        let r = Registry::new(default_policies_dir());
+        let err = |m: &str| r.make(m, &sc).err().map(|e| format!("{e:#}")).unwrap_or_default();
+        let unknown = file("dwa-unknown.toml", "obstacle_radius = 0.3\n");
+        assert!(
+            err(&format!("dwa:{unknown}")).contains("obstacle_radius"),
+            "{}",
+            err(&format!("dwa:{unknown}"))
+        );
+        let range = file("dwa-range.toml", "samples = 1\n");
+        let e = err(&format!("dwa:{range}"));
+        assert!(e.contains("samples") && e.contains("[2, 1001]") && e.contains(&range), "{e}");
+        assert!(err("mpc:/no/such/file.toml").contains("/no/such/file.toml"));
+        assert!(err("ppo-standard:x.toml").contains("only for goal, mpc, dwa, apf and oracle"));
+        assert!(err("rrt").contains("unknown method `rrt`"));
     }
 }
