@@ -94,6 +94,11 @@ pub struct GridConfig {
     pub aggregation: Aggregation,
     /// How the target's valley combines (default: `min`, SPEC 7).
     pub target_combine: TargetCombine,
+    /// Standard deviation of the target's mark, in cells, in (0, sigma_cells] (beyond the
+    /// paper; default: absent, the obstacles' `sigma_cells`). A narrower valley keeps the
+    /// min rule from erasing obstacles near the target (docs/grid-map.md).
+    #[cfg_attr(feature = "std", serde(skip_serializing_if = "Option::is_none"))]
+    pub target_sigma_cells: Option<f64>,
     /// Marks are cut to zero beyond this many sigmas, in (0, 10] (default: `3.0`).
     pub truncate_sigmas: f64,
     /// Side m of the feature map g, in [1, n], n must be a multiple of m (default: `8`).
@@ -119,6 +124,7 @@ impl Default for GridConfig {
             rho: 0.95,
             aggregation: Aggregation::Max,
             target_combine: TargetCombine::Min,
+            target_sigma_cells: None,
             truncate_sigmas: 3.0,
             reduce_to: 8,
             reduction: Reduction::Mean,
@@ -190,6 +196,14 @@ impl GridConfig {
                 "sigma_cells",
                 format!("must be in (0, n = {}] cells, got {}", self.n, self.sigma_cells),
             ));
+        }
+        if let Some(t) = self.target_sigma_cells {
+            if !(t.is_finite() && t > 0.0 && t <= self.sigma_cells) {
+                return Err(GridError::new(
+                    "target_sigma_cells",
+                    format!("must be in (0, sigma_cells = {}] cells, got {t}", self.sigma_cells),
+                ));
+            }
         }
         if !(self.rho.is_finite() && self.rho > 0.0 && self.rho < 1.0) {
             return Err(GridError::new("rho", format!("must be in (0, 1), got {}", self.rho)));

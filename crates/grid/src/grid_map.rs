@@ -29,6 +29,8 @@ enum Engine {
 pub struct GridMap {
     cfg: GridConfig,
     kernel: MarkKernel,
+    /// The target's mark when `target_sigma_cells` differs from `sigma_cells`.
+    target_kernel: Option<MarkKernel>,
     engine: Engine,
     features: Vec<f32>,
     /// min / max / argmax of G after the last step, computed on the first
@@ -48,6 +50,10 @@ impl GridMap {
         };
         Ok(GridMap {
             kernel: MarkKernel::new(cfg.sigma_cells, cfg.truncate_sigmas),
+            target_kernel: cfg
+                .target_sigma_cells
+                .filter(|&t| t != cfg.sigma_cells)
+                .map(|t| MarkKernel::new(t, cfg.truncate_sigmas)),
             features: vec![0.0; cfg.feature_len()],
             cfg,
             engine,
@@ -92,7 +98,7 @@ impl GridMap {
         };
         for b in beams {
             if let Some((bx, by)) = b.hit_body() {
-                self.mark_body(p1, bx, by, obstacle);
+                self.mark_body(p1, bx, by, obstacle, false);
             }
         }
         if let Some((tx, ty)) = target {
@@ -103,7 +109,7 @@ impl GridMap {
             };
             if let Some(op) = op {
                 let (bx, by) = p1.to_body(tx, ty);
-                self.mark_body(p1, bx, by, op);
+                self.mark_body(p1, bx, by, op, true);
             }
         }
         let m = self.cfg.reduce_to;
@@ -121,19 +127,23 @@ impl GridMap {
         (h + f * bx, h + f * by)
     }
 
-    fn mark_body(&mut self, pose: Pose, bx: f64, by: f64, op: Combine) {
+    fn mark_body(&mut self, pose: Pose, bx: f64, by: f64, op: Combine, target: bool) {
         let (u, v) = self.body_to_cell(bx, by);
         let n = self.cfg.n as f64;
         // The paper's 0 <= mu <= n check (half-open: cell index in [0, n)).
         if !(u >= 0.0 && u < n && v >= 0.0 && v < n) {
             return;
         }
+        let kernel = match (&self.target_kernel, target) {
+            (Some(k), true) => k,
+            _ => &self.kernel,
+        };
         match &mut self.engine {
-            Engine::Faithful(g) => g.mark(u as usize, v as usize, &self.kernel, op),
+            Engine::Faithful(g) => g.mark(u as usize, v as usize, kernel, op),
             Engine::Fast(g) => {
                 let (wx, wy) = pose.to_world(bx, by);
                 let (cx, cy) = g.cell_of(wx, wy);
-                g.mark(cx, cy, &self.kernel, op);
+                g.mark(cx, cy, kernel, op);
             }
         }
     }
@@ -187,6 +197,7 @@ impl GridMap {
             Engine::Faithful(g) => g.bytes(),
             Engine::Fast(g) => g.bytes(),
         };
-        grid + (self.kernel.w.len() + self.features.len()) * 4 + self.kernel.half.len() * 8
+        let tk = self.target_kernel.as_ref().map_or(0, |k| k.w.len() * 4 + k.half.len() * 8);
+        grid + (self.kernel.w.len() + self.features.len()) * 4 + self.kernel.half.len() * 8 + tk
     }
 }

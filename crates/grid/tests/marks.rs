@@ -282,3 +282,27 @@ fn target_combine_none_marks_no_target() {
         );
     }
 }
+
+/// `target_sigma_cells`: a narrower valley (4 cells, cut at 12) leaves the hill 19 cells
+/// away intact under the min rule, and keeps the valley's floor at the target.
+#[test]
+fn a_narrow_target_mark_leaves_nearby_hills() {
+    for mode in MODES {
+        let mut map = GridMap::new(GridConfig { target_sigma_cells: Some(4.0), ..cfg(mode) }).unwrap();
+        map.reset(0.0, 0.0, 0.0);
+        map.step(0.0, 0.0, 0.0, &beams([Some(0.6), None, None]), Some((0.6, 0.3)));
+        let g = grid_of(&mut map);
+        let hill = g[(64 + 38) * 128 + 64];
+        let valley = g[(64 + 38) * 128 + 64 + 19];
+        assert!(hill > 0.9, "{mode:?}: hill {hill}");
+        assert!(valley < -0.9, "{mode:?}: valley {valley}");
+        // Narrower: 8 cells beside the target the sigma-16 valley is still below -0.8.
+        assert!(g[(64 + 38) * 128 + 64 + 19 + 8] > -0.2, "{mode:?}");
+    }
+    for bad in [0.0, -1.0, 17.0, f64::NAN] {
+        let e = GridMap::new(GridConfig { target_sigma_cells: Some(bad), ..Default::default() }).unwrap_err();
+        assert_eq!(e.field, "target_sigma_cells");
+    }
+    let same = GridMap::new(GridConfig { target_sigma_cells: Some(16.0), ..Default::default() }).unwrap();
+    assert_eq!(same.memory_bytes(), GridMap::new(GridConfig::default()).unwrap().memory_bytes());
+}
