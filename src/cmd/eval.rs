@@ -76,6 +76,8 @@ pub fn run(args: Args) -> Result<()> {
         sensor_noise: args.noise == "on",
     };
     let registry = Registry::new(args.policies.clone().unwrap_or_else(default_policies_dir));
+    // One writer per output directory (episodes.csv is appended).
+    let _lock = trinav_eval::io::lock_dir(&args.out)?;
     let summary = run_spec(&spec, &registry, &args.out, args.threads, args.quiet)?;
     println!("{summary}");
     println!("results: {}", args.out.display());

@@ -122,6 +122,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         return Ok(());
     }
     let p = preset(&args.preset, args.env_config.as_deref())?;
+    // One writer per output directory (checkpoints and progress.csv would interleave).
+    let _lock = trinav_eval::io::lock_dir(&args.out)?;
     let (mut trainer, env_meta) = match &args.resume {
         Some(dir) => {
             if args.config.is_some() {

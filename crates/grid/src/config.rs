@@ -174,7 +174,7 @@ impl GridConfig {
         let b = self.block().max(1);
         let limit = libm::floor(self.sigma_cells / 4.0).max(1.0) as usize;
         let mut s = 1;
-        while s * 2 <= limit && b % (s * 2) == 0 {
+        while s * 2 <= limit && b.is_multiple_of(s * 2) {
             s *= 2;
         }
         s
@@ -220,13 +220,13 @@ impl GridConfig {
                 format!("must be in [1, n = {}], got {}", self.n, self.reduce_to),
             ));
         }
-        if self.n % self.reduce_to != 0 {
+        if !self.n.is_multiple_of(self.reduce_to) {
             return Err(GridError::new(
                 "reduce_to",
                 format!("n = {} must be a multiple of reduce_to = {}", self.n, self.reduce_to),
             ));
         }
-        if self.fast_sample_stride != 0 && self.block() % self.fast_sample_stride != 0 {
+        if self.fast_sample_stride != 0 && !self.block().is_multiple_of(self.fast_sample_stride) {
             return Err(GridError::new(
                 "fast_sample_stride",
                 format!(

@@ -18,7 +18,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             // A varying yaw-rate command and a light wind, as in an episode.
             k += 1;
-            let r = if (k / 20) % 2 == 0 { 0.8 } else { -0.8 };
+            let r = if (k / 20).is_multiple_of(2) { 0.8 } else { -0.8 };
             let sp = Setpoint { u: 0.5, v: 0.0, z: 0.3, r };
             black_box(q.step(black_box(&sp), 0.1, Vec2::new(0.1, -0.2)))
         })
@@ -29,7 +29,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("control_step_0.1s_physics_500hz", |b| {
         b.iter(|| {
             k += 1;
-            let r = if (k / 20) % 2 == 0 { 0.8 } else { -0.8 };
+            let r = if (k / 20).is_multiple_of(2) { 0.8 } else { -0.8 };
             let sp = Setpoint { u: 0.5, v: 0.0, z: 0.3, r };
             black_box(q500.step(black_box(&sp), 0.1, Vec2::new(0.1, -0.2)))
         })

@@ -168,7 +168,7 @@ impl ControllerConfig {
                 format!("{} is outside the allowed range [1, 10000]", self.attitude_rate_hz),
             ));
         }
-        if self.position_rate_hz == 0 || self.attitude_rate_hz % self.position_rate_hz != 0 {
+        if self.position_rate_hz == 0 || !self.attitude_rate_hz.is_multiple_of(self.position_rate_hz) {
             return Err(ConfigError::new(
                 "position_rate_hz",
                 format!(
@@ -210,7 +210,10 @@ impl QuadrotorConfig {
         check_range("base_power_w", self.base_power_w, 0.0, 100.0)?;
         self.controller.validate().map_err(|e| e.within("controller"))?;
         let att = self.controller.attitude_rate_hz;
-        if self.physics_rate_hz < 500 || self.physics_rate_hz > 100_000 || self.physics_rate_hz % att != 0 {
+        if self.physics_rate_hz < 500
+            || self.physics_rate_hz > 100_000
+            || !self.physics_rate_hz.is_multiple_of(att)
+        {
             return Err(ConfigError::new(
                 "physics_rate_hz",
                 format!(
