@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Reproduces the shipped policies in policies/: trains every preset with seeds 1-4
+# Reproduces the shipped policies in policies/: trains every paper preset with seeds 1-4
 # (1M steps each), evaluates every candidate on validation layouts (suite layout seeds
 # 1000-1047 x 4 targets, all six congested cells; disjoint from the test layouts 0-95 that
 # docs/training.md reports and from the training layouts, which are offset by 2^32), and
@@ -7,7 +7,7 @@
 #
 # usage: scripts/train-shipped.sh [OUT_DIR] [TRINAV_BINARY]
 # Defaults: runs/shipped and target/release/trinav (build it with cargo build --release).
-# About 15 minutes on 2 cores. Same binary, same result: every step is seeded.
+# About 17 minutes on 2 cores. Same binary, same result: every step is seeded.
 set -euo pipefail
 out=${1:-runs/shipped}
 bin=${2:-target/release/trinav}
@@ -42,3 +42,13 @@ for p in "${presets[@]}"; do
   cp "$dir/model.json" "$dir/model.safetensors" "policies/$p/"
   cp "$(dirname "$(dirname "$dir")")/progress.csv" "policies/$p/progress.csv"
 done
+# trinav-avoid (beyond the paper) ships seed 1, without a seed search: of the two seeds
+# trained it is the one that passes the single-obstacle check (seed 2 passes two of its
+# four cases; docs/training.md), and it is also the better on validation (68.0 vs 59.0).
+p=trinav-avoid
+if [ ! -f "$out/$p-s1/checkpoints/best/model.json" ]; then
+  RAYON_NUM_THREADS=2 "$bin" train --preset "$p" --seed 1 --steps 1000000 --out "$out/$p-s1" --no-progress
+fi
+mkdir -p "policies/$p"
+cp "$out/$p-s1/checkpoints/best/model.json" "$out/$p-s1/checkpoints/best/model.safetensors" "policies/$p/"
+cp "$out/$p-s1/progress.csv" "policies/$p/progress.csv"

@@ -12,7 +12,7 @@ use trinav_sim::{DynamicsKind, Level};
 #[derive(clap::Args)]
 pub struct Args {
     /// Methods, comma-separated (built-in: ppo-nomap, ppo-nomap-sshape, ppo-standard,
-    /// ppo-enhanced, mpc, dwa, apf, oracle, goal; or policy:DIR[+sshape]; a classical
+    /// ppo-enhanced, ppo-avoid, mpc, dwa, apf, oracle, goal; or policy:DIR[+sshape]; a classical
     /// planner takes a TOML config as NAME:FILE.toml and S-shape as NAME+sshape).
     #[arg(
         long,

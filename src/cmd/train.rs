@@ -11,8 +11,9 @@ use trinav_ppo::{Env, EnvFactory, PpoConfig, TrainOptions, Trainer};
 #[derive(clap::Args)]
 pub struct Args {
     /// Training preset (environment + hyperparameters): `paper-standard`,
-    /// `paper-enhanced`, `paper-nomap`, `paper-nomap-sshape` (navigation, docs/training.md)
-    /// or `pendulum` (the learner check).
+    /// `paper-enhanced`, `paper-nomap`, `paper-nomap-sshape` (navigation, docs/training.md),
+    /// `trinav-avoid` (beyond the paper: passes the single obstacle on the line) or
+    /// `pendulum` (the learner check).
     #[arg(long, default_value = "pendulum")]
     pub preset: String,
     /// Total environment steps (default: the preset's; on resume: the original run's).

@@ -6,6 +6,7 @@
 //! | `mpc`, `dwa`, `apf` | classical planners on the same sparse inputs |
 //! | `oracle` | sees every obstacle (upper bound) |
 //! | `ppo-standard`, `ppo-enhanced`, `ppo-nomap`, `ppo-nomap-sshape` | shipped policies under `policies/<preset>/` |
+//! | `ppo-avoid` | shipped policy of the `trinav-avoid` preset (beyond the paper) |
 //! | `policy:DIR` | any checkpoint directory; append `+sshape` to wrap it in S-shape sensing |
 //! | `mpc:FILE.toml` (likewise `dwa`, `apf`, `oracle`, `goal`) | the planner with its config read from a TOML file (fields of its `*Config`; unknown or out-of-range fields are errors) |
 //! | `mpc+sshape`, `dwa:FILE.toml+sshape`, ... | a classical planner wrapped in S-shape sensing |
@@ -32,9 +33,22 @@ pub const LEARNED_METHODS: [(&str, &str); 4] = [
     ("ppo-enhanced", "paper-enhanced"),
 ];
 
+/// Shipped policies beyond the paper's four variants, and their presets.
+pub const BEYOND_METHODS: [(&str, &str); 1] = [("ppo-avoid", "trinav-avoid")];
+
 /// Every built-in method name.
-pub const ALL_METHODS: [&str; 9] =
-    ["ppo-nomap", "ppo-nomap-sshape", "ppo-standard", "ppo-enhanced", "mpc", "dwa", "apf", "oracle", "goal"];
+pub const ALL_METHODS: [&str; 10] = [
+    "ppo-nomap",
+    "ppo-nomap-sshape",
+    "ppo-standard",
+    "ppo-enhanced",
+    "ppo-avoid",
+    "mpc",
+    "dwa",
+    "apf",
+    "oracle",
+    "goal",
+];
 
 /// The paper's name of a method, for tables.
 pub fn paper_name(method: &str) -> &str {
@@ -48,6 +62,7 @@ pub fn paper_name(method: &str) -> &str {
         "apf" => "APF",
         "oracle" => "Oracle",
         "goal" => "Goal (blind)",
+        "ppo-avoid" => "PPO-Avoid (beyond the paper)",
         m => m,
     }
 }
@@ -174,7 +189,9 @@ impl PlannerFactory for Registry {
                 }
             }
             m => {
-                let Some((_, preset_name)) = LEARNED_METHODS.iter().find(|(name, _)| *name == m) else {
+                let Some((_, preset_name)) =
+                    LEARNED_METHODS.iter().chain(BEYOND_METHODS.iter()).find(|(name, _)| *name == m)
+                else {
                     bail!(
                         "unknown method `{m}`; expected one of {}, policy:DIR[+sshape], or a classical planner \
                          with a config file and / or S-shape: mpc:FILE.toml, dwa+sshape, ...",

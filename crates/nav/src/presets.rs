@@ -60,8 +60,12 @@ pub struct Preset {
     pub seed: u64,
 }
 
-/// Names of all presets.
-pub const PRESET_NAMES: [&str; 4] = ["paper-standard", "paper-enhanced", "paper-nomap", "paper-nomap-sshape"];
+/// Names of all presets: the paper's four variants, then `trinav-avoid` (beyond the paper).
+pub const PRESET_NAMES: [&str; 5] =
+    ["paper-standard", "paper-enhanced", "paper-nomap", "paper-nomap-sshape", "trinav-avoid"];
+
+/// Width of `trinav-avoid`'s target mark (cells): 0.125 m at 32 cells/m, cut at 0.375 m.
+pub const AVOID_TARGET_SIGMA_CELLS: f64 = 4.0;
 
 /// Grid coverage of the map presets (m): the paper's ablation value 4, not its default 2.
 pub const MAP_COVERAGE_M: f64 = 4.0;
@@ -92,13 +96,26 @@ pub fn preset(name: &str) -> Option<Preset> {
         "paper-enhanced" => ("PPO-WithMap-WithSshape", true, None, sshape),
         "paper-nomap" => ("PPO-NoMap-NoSshape", false, None, None),
         "paper-nomap-sshape" => ("PPO-NoMap-WithSshape", false, sshape, sshape),
+        "trinav-avoid" => ("PPO-Avoid (beyond the paper)", true, None, None),
         _ => return None,
     };
     let name = PRESET_NAMES.iter().find(|n| **n == name).copied()?;
+    let mut env = NavEnvConfig { use_map, sshape: s_train, grid, ..base };
+    if name == "trinav-avoid" {
+        // The paper-standard environment with the four changes that let a map policy avoid
+        // an obstacle just before the target (docs/training.md, "Why the learned policies
+        // hit the single obstacle"): a narrow target mark (the min rule no longer erases
+        // obstacles near the target), a signed bearing, the current ranges after the map
+        // (74 inputs) and the obstacle-on-the-line curriculum.
+        env.grid.target_sigma_cells = Some(AVOID_TARGET_SIGMA_CELLS);
+        env.signed_bearing = true;
+        env.map_with_ranges = true;
+        env.randomization.blocker = Some(crate::config::Blocker::default());
+    }
     Some(Preset {
         name,
         method,
-        env: NavEnvConfig { use_map, sshape: s_train, grid, ..base },
+        env,
         ppo: PpoConfig::paper(),
         execution_sshape: s_exec,
         long_steps: LONG_STEPS,
@@ -129,6 +146,14 @@ mod tests {
         // Without the map, S-shape is used in training and in flight.
         assert!(nomap_s.env.sshape.is_some() && nomap_s.execution_sshape.is_some());
         assert!(!nomap_s.env.use_map);
+        // trinav-avoid is paper-standard with exactly the four documented changes.
+        let mut avoid = preset("trinav-avoid").unwrap().env;
+        assert_eq!(avoid.grid.target_sigma_cells.take(), Some(AVOID_TARGET_SIGMA_CELLS));
+        assert!(avoid.signed_bearing && avoid.map_with_ranges);
+        assert!(avoid.randomization.blocker.take().is_some());
+        avoid.signed_bearing = false;
+        avoid.map_with_ranges = false;
+        assert_eq!(avoid, std.env);
     }
 
     /// `trinav train --print-env` writes the preset's environment as TOML; reading it back
