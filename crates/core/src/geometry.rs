@@ -116,10 +116,14 @@ fn seg_param(p: Vec2, a: Vec2, b: Vec2) -> f64 {
     }
 }
 
+/// Point of the segment a-b nearest to p.
+pub fn closest_point_on_segment(p: Vec2, a: Vec2, b: Vec2) -> Vec2 {
+    a + (b - a) * seg_param(p, a, b)
+}
+
 /// Distance from a point to the segment's centre line.
 pub fn point_segment_distance(p: Vec2, a: Vec2, b: Vec2) -> f64 {
-    let t = seg_param(p, a, b);
-    (p - (a + (b - a) * t)).norm()
+    (p - closest_point_on_segment(p, a, b)).norm()
 }
 
 /// Smallest t >= 0 at which the ray enters the capsule; `Some(0)` if `o` is inside.
@@ -176,6 +180,15 @@ impl Shape {
         match self {
             Shape::Circle(c) => (p - c.c).norm() - c.r,
             Shape::Segment(s) => point_segment_distance(p, s.a, s.b) - s.half_thickness,
+        }
+    }
+
+    /// The point of the shape's centre nearest to `p`: the circle's centre, or the nearest
+    /// point of the wall's centre line (the direction from `p` to the nearest surface point).
+    pub fn nearest_centre_point(&self, p: Vec2) -> Vec2 {
+        match self {
+            Shape::Circle(c) => c.c,
+            Shape::Segment(s) => closest_point_on_segment(p, s.a, s.b),
         }
     }
 

@@ -379,15 +379,9 @@ impl EpisodeRow {
             contact: if f[13].is_empty() {
                 None
             } else {
-                let kind = match f[14].as_str() {
-                    "static" => ObstacleKind::Static,
-                    "moving" => ObstacleKind::Moving,
-                    "wall" => ObstacleKind::Wall,
-                    k => anyhow::bail!("field 14: unknown collider kind `{k}`"),
-                };
                 Some(Contact {
                     obstacle: f[13].parse().with_context(|| format!("field 13: `{}`", f[13]))?,
-                    kind,
+                    kind: f[14].parse::<ObstacleKind>().map_err(|e| anyhow::anyhow!("field 14: {e}"))?,
                     bearing: num(15)?,
                     warning_steps: match f[16].as_str() {
                         "never" => None,

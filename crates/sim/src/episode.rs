@@ -94,6 +94,17 @@ impl ObstacleKind {
     }
 }
 
+impl std::str::FromStr for ObstacleKind {
+    type Err = String;
+    /// The inverse of [`ObstacleKind::as_str`].
+    fn from_str(s: &str) -> Result<Self, String> {
+        [ObstacleKind::Static, ObstacleKind::Moving, ObstacleKind::Wall]
+            .into_iter()
+            .find(|k| k.as_str() == s)
+            .ok_or_else(|| format!("unknown collider kind `{s}` (allowed: static, moving, wall)"))
+    }
+}
+
 /// The obstacle a collision was with, and how long before contact a beam first returned
 /// from it: with no or too little warning no planner on these readings could have avoided
 /// it (only pose, target and ranges reach the sparse planners).
@@ -190,7 +201,6 @@ pub fn run_episode_with(
         planner.reset();
     }
     let mut records = Vec::new();
-    let mut shapes: Vec<Shape> = Vec::new();
     let dyn_idx: Vec<usize> =
         sim.world().obstacles().iter().enumerate().filter(|(_, o)| o.is_dynamic()).map(|(i, _)| i).collect();
     let mut first_seen: Vec<Option<usize>> = vec![None; sim.world().obstacles().len()];
@@ -202,7 +212,6 @@ pub fn run_episode_with(
         if opts.record {
             let s = sim.state();
             let w = sim.world();
-            shapes.clear();
             let dynamic = dyn_idx
                 .iter()
                 .map(|&i| match w.shape(i) {
@@ -254,22 +263,12 @@ pub fn run_episode_with(
 /// read, not which surface it came from; a dropout returns nothing).
 fn mark_seen(sim: &Sim, first_seen: &mut [Option<usize>]) {
     let pose = sim.pose();
-    let w = sim.world();
     for (beam, reading) in sim.beams().iter().zip(sim.ranges()) {
         if reading.is_none() {
             continue;
         }
-        let o = pose.body_to_world(trinav_core::Vec2::new(beam.mount_x, beam.mount_y));
-        let d = trinav_core::Vec2::from_angle(pose.yaw + beam.angle);
-        let mut best: Option<(usize, f64)> = None;
-        for i in 0..first_seen.len() {
-            if let Some(t) = w.shape(i).ray_cast(o, d) {
-                if t <= sim.max_range() && best.is_none_or(|(_, b)| t < b) {
-                    best = Some((i, t));
-                }
-            }
-        }
-        if let Some((i, _)) = best {
+        let (o, d) = crate::sensor::RangeSensor::beam_ray(&pose, beam);
+        if let Some((i, _)) = sim.world().cast_hit(o, d, sim.max_range()) {
             first_seen[i].get_or_insert(sim.step_index());
         }
     }
@@ -286,16 +285,7 @@ fn contact(sim: &Sim, first_seen: &[Option<usize>]) -> Option<Contact> {
         crate::ObstacleSpec::Cylinder { .. } => ObstacleKind::Static,
         crate::ObstacleSpec::Wall { .. } => ObstacleKind::Wall,
     };
-    let nearest = match sim.world().shape(i) {
-        Shape::Circle(c) => c.c,
-        Shape::Segment(s) => {
-            let ab = s.b - s.a;
-            let l2 = ab.norm2();
-            let t = if l2 > 0.0 { ((p - s.a).dot(ab) / l2).clamp(0.0, 1.0) } else { 0.0 };
-            s.a + ab * t
-        }
-    };
-    let v = nearest - p;
+    let v = sim.world().shape(i).nearest_centre_point(p) - p;
     let bearing = trinav_core::wrap_angle(v.y.atan2(v.x) - pose.yaw);
     Some(Contact { obstacle: i, kind, bearing, warning_steps: first_seen[i].map(|s| sim.step_index() - s) })
 }

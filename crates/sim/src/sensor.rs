@@ -101,10 +101,14 @@ impl RangeSensor {
         self.noisy
     }
 
+    /// A beam's ray in the world from `pose`: (origin at the mount point, unit direction).
+    pub fn beam_ray(pose: &Pose2, beam: &Beam) -> (Vec2, Vec2) {
+        (pose.body_to_world(Vec2::new(beam.mount_x, beam.mount_y)), Vec2::from_angle(pose.yaw + beam.angle))
+    }
+
     /// Exact (noise-free) reading of one beam from the true pose.
     pub fn exact(world: &dyn RayCaster, pose: &Pose2, beam: &Beam, max_range: f64) -> RangeReading {
-        let o = pose.body_to_world(Vec2::new(beam.mount_x, beam.mount_y));
-        let d = Vec2::from_angle(pose.yaw + beam.angle);
+        let (o, d) = Self::beam_ray(pose, beam);
         world.cast(o, d, max_range)
     }
 

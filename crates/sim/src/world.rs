@@ -269,17 +269,36 @@ impl World {
         Some((c, s))
     }
 
-    fn cast_brute(&self, o: Vec2, d: Vec2) -> f64 {
-        let mut best = f64::INFINITY;
-        for b in &self.bodies {
-            if let Some(t) = b.shape(self.t).ray_cast(o, d) {
-                best = best.min(t);
+    /// Like [`RayCaster::cast`], with the index (scenario order) of the obstacle hit: the
+    /// one whose boundary the reading comes from. Ties go to the lowest index.
+    pub fn cast_hit(&self, o: Vec2, d: Vec2, max_range: f64) -> Option<(usize, f64)> {
+        let (i, t) = match &self.grid {
+            None => self.cast_brute(o, d),
+            Some(g) => self.cast_grid(g, o, d, max_range),
+        };
+        (t <= max_range).then_some((i, t))
+    }
+
+    /// Keeps the nearer of `best` = (index, distance) and body `i`'s hit, if any (lower
+    /// index on a tie). No hit yet is (usize::MAX, infinity).
+    #[inline]
+    fn nearer(&self, best: &mut (usize, f64), i: usize, o: Vec2, d: Vec2) {
+        if let Some(t) = self.bodies[i].shape(self.t).ray_cast(o, d) {
+            if t < best.1 || (t == best.1 && i < best.0) {
+                *best = (i, t);
             }
+        }
+    }
+
+    fn cast_brute(&self, o: Vec2, d: Vec2) -> (usize, f64) {
+        let mut best = NO_HIT;
+        for i in 0..self.bodies.len() {
+            self.nearer(&mut best, i, o, d);
         }
         best
     }
 
-    fn cast_grid(&self, g: &Grid, o: Vec2, d: Vec2, max_range: f64) -> f64 {
+    fn cast_grid(&self, g: &Grid, o: Vec2, d: Vec2, max_range: f64) -> (usize, f64) {
         // Clip the ray to the grid's box.
         let hi = Vec2::new(g.min.x + g.cell * g.nx as f64, g.min.y + g.cell * g.ny as f64);
         let mut t0 = 0.0f64;
@@ -287,7 +306,7 @@ impl World {
         for (oc, dc, lo, hi) in [(o.x, d.x, g.min.x, hi.x), (o.y, d.y, g.min.y, hi.y)] {
             if dc == 0.0 {
                 if oc < lo || oc > hi {
-                    return f64::INFINITY;
+                    return NO_HIT;
                 }
             } else {
                 let (mut a, mut b) = ((lo - oc) / dc, (hi - oc) / dc);
@@ -299,22 +318,20 @@ impl World {
             }
         }
         if t0 > t1 {
-            return f64::INFINITY;
+            return NO_HIT;
         }
         let p = o + d * t0;
         let mut ix = (((p.x - g.min.x) / g.cell).floor().max(0.0) as usize).min(g.nx - 1);
         let mut iy = (((p.y - g.min.y) / g.cell).floor().max(0.0) as usize).min(g.ny - 1);
         let (sx, mut tmx, dtx) = axis(o.x, d.x, g.min.x, g.cell, ix);
         let (sy, mut tmy, dty) = axis(o.y, d.y, g.min.y, g.cell, iy);
-        let mut best = f64::INFINITY;
+        let mut best = NO_HIT;
         loop {
             for &i in g.cell_items(ix, iy) {
-                if let Some(t) = self.bodies[i as usize].shape(self.t).ray_cast(o, d) {
-                    best = best.min(t);
-                }
+                self.nearer(&mut best, i as usize, o, d);
             }
             let exit = tmx.min(tmy);
-            if best <= exit || exit > t1 {
+            if best.1 <= exit || exit > t1 {
                 break;
             }
             if tmx < tmy {
@@ -335,6 +352,9 @@ impl World {
     }
 }
 
+/// A ray cast that has hit nothing (yet): (no index, infinite distance).
+const NO_HIT: (usize, f64) = (usize::MAX, f64::INFINITY);
+
 /// DDA set-up along one axis: (step, t of the next cell boundary, t per cell).
 #[inline]
 fn axis(o: f64, d: f64, min: f64, cell: f64, i: usize) -> (isize, f64, f64) {
@@ -349,11 +369,7 @@ fn axis(o: f64, d: f64, min: f64, cell: f64, i: usize) -> (isize, f64, f64) {
 
 impl RayCaster for World {
     fn cast(&self, o: Vec2, d: Vec2, max_range: f64) -> Option<f64> {
-        let t = match &self.grid {
-            None => self.cast_brute(o, d),
-            Some(g) => self.cast_grid(g, o, d, max_range),
-        };
-        (t <= max_range).then_some(t)
+        self.cast_hit(o, d, max_range).map(|(_, t)| t)
     }
 }
 
