@@ -37,6 +37,8 @@ pub struct GridMap {
     /// [`GridMap::stats`] call (a planner that reads only the features never pays for it).
     stats: Cell<Option<GridStats>>,
     pose: Option<Pose>,
+    /// Whether the target's mark centre fell inside the grid at the last step.
+    target_in_grid: bool,
 }
 
 impl GridMap {
@@ -59,6 +61,7 @@ impl GridMap {
             engine,
             stats: Cell::new(Some(GridStats::default())),
             pose: None,
+            target_in_grid: false,
         })
     }
 
@@ -72,6 +75,7 @@ impl GridMap {
         self.features.fill(0.0);
         self.stats.set(Some(GridStats::default()));
         self.pose = Some(p);
+        self.target_in_grid = false;
     }
 
     /// One step at the new world pose (x, y, yaw): update (move by the rigid motion since the
@@ -101,14 +105,16 @@ impl GridMap {
                 self.mark_body(p1, bx, by, obstacle, false);
             }
         }
+        self.target_in_grid = false;
         if let Some((tx, ty)) = target {
+            let (bx, by) = p1.to_body(tx, ty);
+            self.target_in_grid = self.inside(bx, by).is_some();
             let op = match self.cfg.target_combine {
                 TargetCombine::Min => Some(Combine::MinNeg),
                 TargetCombine::Strongest => Some(Combine::StrongestNeg),
                 TargetCombine::None => None,
             };
             if let Some(op) = op {
-                let (bx, by) = p1.to_body(tx, ty);
                 self.mark_body(p1, bx, by, op, true);
             }
         }
@@ -127,13 +133,25 @@ impl GridMap {
         (h + f * bx, h + f * by)
     }
 
-    fn mark_body(&mut self, pose: Pose, bx: f64, by: f64, op: Combine, target: bool) {
+    /// Whether the target's mark centre fell inside the grid at the last step (the check a
+    /// mark passes before it is drawn), whatever `target_combine` is: with `none` the map
+    /// holds no valley to tell it by.
+    pub fn target_in_grid(&self) -> bool {
+        self.target_in_grid
+    }
+
+    /// Cell coordinates of a body point when its cell lies inside the grid: the paper's
+    /// 0 <= mu <= n check (half-open: cell index in [0, n)).
+    fn inside(&self, bx: f64, by: f64) -> Option<(f64, f64)> {
         let (u, v) = self.body_to_cell(bx, by);
         let n = self.cfg.n as f64;
-        // The paper's 0 <= mu <= n check (half-open: cell index in [0, n)).
-        if !(u >= 0.0 && u < n && v >= 0.0 && v < n) {
+        (u >= 0.0 && u < n && v >= 0.0 && v < n).then_some((u, v))
+    }
+
+    fn mark_body(&mut self, pose: Pose, bx: f64, by: f64, op: Combine, target: bool) {
+        let Some((u, v)) = self.inside(bx, by) else {
             return;
-        }
+        };
         let kernel = match (&self.target_kernel, target) {
             (Some(k), true) => k,
             _ => &self.kernel,

@@ -92,7 +92,7 @@ impl Observer {
     }
 
     /// Whether to compute the reward's grid quantities (default true). When false the
-    /// returned [`GridTerm`] is the neutral one (min 0, max 0, d_obs 1), whose F(t) is 0.
+    /// returned [`GridTerm`] is [`GridTerm::NEUTRAL`], whose F(t) is 0.
     pub fn with_grid_stats(mut self, on: bool) -> Self {
         self.grid_stats = on;
         self
@@ -162,24 +162,15 @@ impl Observer {
                 if self.grid_stats {
                     let st = g.stats();
                     let d = st.argmax_body.0.hypot(st.argmax_body.1) / self.half_diag_m;
-                    let min = if g.config().target_combine == TargetCombine::None {
-                        // No valley is marked, so min(G) cannot say whether the target is
-                        // in the grid: answer it geometrically, with the mark's own check
-                        // (its cell in [0, n)), so F(t) keeps the paper's two branches.
-                        let b = pose.world_to_body(target);
-                        let (u, v) = g.body_to_cell(b.x, b.y);
-                        let n = g.config().n as f64;
-                        if (0.0..n).contains(&u) && (0.0..n).contains(&v) {
-                            -1.0
-                        } else {
-                            0.0
-                        }
-                    } else {
-                        st.min as f64
+                    // SPEC 8 reads "target in the grid" off min(G) < 0; with no valley
+                    // marked the map's own check answers it, so F(t) keeps both branches.
+                    let target_in_grid = match g.config().target_combine {
+                        TargetCombine::None => g.target_in_grid(),
+                        _ => st.min < 0.0,
                     };
-                    GridTerm { min, max: st.max as f64, d_obs: d.clamp(0.0, 1.0) }
+                    GridTerm { target_in_grid, max: st.max as f64, d_obs: d.clamp(0.0, 1.0) }
                 } else {
-                    GridTerm { min: 0.0, max: 0.0, d_obs: 1.0 }
+                    GridTerm::NEUTRAL
                 }
             }
             None => {
@@ -193,7 +184,7 @@ impl Observer {
                     &self.ranges_prev,
                     self.max_range,
                 );
-                GridTerm { min: 0.0, max: 0.0, d_obs: 1.0 }
+                GridTerm::NEUTRAL
             }
         };
         self.l_prev = l;

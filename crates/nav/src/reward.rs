@@ -67,13 +67,19 @@ pub enum StepEnd {
 /// The behavior-grid quantities the reward reads.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GridTerm {
-    /// min(G): negative when the target valley is inside the grid (with the grid's
-    /// `target_combine = "none"`, -1 when the target is inside the grid, else 0).
-    pub min: f64,
+    /// The target is in the grid: SPEC 8's min(G) < 0 (its valley is there); with the
+    /// grid's `target_combine = "none"`, which marks no valley, the map's own check that
+    /// the target's cell lies inside.
+    pub target_in_grid: bool,
     /// max(G): the strongest obstacle hill.
     pub max: f64,
     /// Distance from the robot to the max cell divided by half the grid diagonal, in [0, 1].
     pub d_obs: f64,
+}
+
+impl GridTerm {
+    /// No target, no obstacle: F(t) = 0 (the no-map state, or the grid pass skipped).
+    pub const NEUTRAL: GridTerm = GridTerm { target_in_grid: false, max: 0.0, d_obs: 1.0 };
 }
 
 /// The shaping terms of one step, for inspection and tests.
@@ -105,7 +111,7 @@ pub fn reward(
     // -max(G) (1 - d_obs). max(G) >= 0 whenever min(G) >= 0; with the target valley in
     // the grid the whole grid may be negative, and a valley is no obstacle.
     let obstacle = |g: &GridTerm| -g.max.max(0.0) * (1.0 - g.d_obs.clamp(0.0, 1.0));
-    let target = |g: &GridTerm| if g.min < 0.0 { Some(1.0 - l) } else { None };
+    let target = |g: &GridTerm| g.target_in_grid.then_some(1.0 - l);
     let f = match (grid, cfg.f_rule) {
         (None, _) => 0.0,
         (Some(g), FRule::Paper) => target(&g).unwrap_or_else(|| obstacle(&g)),
@@ -128,7 +134,7 @@ mod tests {
     fn cfg() -> RewardConfig {
         RewardConfig::default()
     }
-    const NO_TARGET: GridTerm = GridTerm { min: 0.0, max: 0.0, d_obs: 1.0 };
+    const NO_TARGET: GridTerm = GridTerm::NEUTRAL;
 
     #[test]
     fn progress_and_no_progress() {
@@ -148,7 +154,7 @@ mod tests {
 
     #[test]
     fn target_in_grid_rewards_closeness() {
-        let g = GridTerm { min: -0.7, max: 0.9, d_obs: 0.1 };
+        let g = GridTerm { target_in_grid: true, max: 0.9, d_obs: 0.1 };
         let r = reward(&cfg(), StepEnd::Running, 0.05, 0.04, 0.0, Some(g));
         assert!((r.grid - 0.96).abs() < 1e-12);
         assert!((r.total - 0.32).abs() < 1e-12);
@@ -162,7 +168,7 @@ mod tests {
             0.5,
             0.4,
             0.0,
-            Some(GridTerm { min: 0.0, max: 1.0, d_obs: 0.1 }),
+            Some(GridTerm { target_in_grid: false, max: 1.0, d_obs: 0.1 }),
         );
         let far = reward(
             &cfg(),
@@ -170,7 +176,7 @@ mod tests {
             0.5,
             0.4,
             0.0,
-            Some(GridTerm { min: 0.0, max: 1.0, d_obs: 0.9 }),
+            Some(GridTerm { target_in_grid: false, max: 1.0, d_obs: 0.9 }),
         );
         assert!((near.grid + 0.9).abs() < 1e-12 && (far.grid + 0.1).abs() < 1e-12);
         assert!(near.total < far.total);
@@ -188,7 +194,7 @@ mod tests {
     #[test]
     fn f_rules_on_the_same_situation() {
         // Target in the grid and an obstacle hill near the robot.
-        let g = GridTerm { min: -0.7, max: 0.8, d_obs: 0.25 };
+        let g = GridTerm { target_in_grid: true, max: 0.8, d_obs: 0.25 };
         let f = |rule| {
             reward(&RewardConfig { f_rule: rule, ..cfg() }, StepEnd::Running, 0.3, 0.2, 0.0, Some(g)).grid
         };
@@ -197,7 +203,7 @@ mod tests {
         assert!((f(FRule::ObstacleOnly) + 0.6).abs() < 1e-12);
         assert!((f(FRule::ObstacleAlways) - 0.2).abs() < 1e-12);
         // Target outside the grid: all three are the obstacle term.
-        let g = GridTerm { min: 0.0, max: 0.8, d_obs: 0.25 };
+        let g = GridTerm { target_in_grid: false, max: 0.8, d_obs: 0.25 };
         let f = |rule| {
             reward(&RewardConfig { f_rule: rule, ..cfg() }, StepEnd::Running, 0.3, 0.2, 0.0, Some(g)).grid
         };

@@ -289,7 +289,7 @@ fn without_a_target_mark_the_reward_still_knows_when_the_target_is_in_the_grid()
     ] {
         let mut obs = trinav_nav::Observer::new(Some(cfg(tc)), &beams, 4.0).unwrap();
         let g = obs.reset(pose, &[None, None, None], at(d), 10.0, &mut out);
-        assert_eq!(g.min < 0.0, want_negative, "{tc:?} target {d} m ahead: min {}", g.min);
+        assert_eq!(g.target_in_grid, want_negative, "{tc:?} target {d} m ahead");
         if tc == TargetCombine::None {
             assert!(out[..64].iter().all(|&v| v == 0.0), "no mark at all");
         }
