@@ -4,9 +4,9 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use trinav_eval::registry::{default_policies_dir, Registry, ALL_METHODS};
-use trinav_eval::runner::{instances, run_eval, EvalSpec};
+use trinav_eval::runner::{file_instances, instances, run_eval, EvalSpec, Files};
 use trinav_eval::summary::{summarise, to_csv, to_markdown};
-use trinav_sim::{DynamicsKind, Level};
+use trinav_sim::{DynamicsKind, Level, Scenario};
 
 /// Arguments of `trinav eval`.
 #[derive(clap::Args)]
@@ -33,9 +33,18 @@ pub struct Args {
     /// First layout seed.
     #[arg(long, default_value_t = 0)]
     pub first_layout: u64,
-    /// Targets per layout (the suite places 8 per world; the first N are used).
-    #[arg(long, default_value_t = 4)]
-    pub targets: usize,
+    /// Scenario files (TOML, docs/scenario-format.md), comma-separated, instead of the
+    /// suite: every method flies every target of every file, `--repeats` times.
+    #[arg(long, value_delimiter = ',', conflicts_with_all = ["sizes", "levels", "layouts", "first_layout"])]
+    pub scenarios: Vec<PathBuf>,
+    /// With --scenarios: runs of each (file, target), each with its own simulator seed
+    /// (sensor noise, dropouts, pose noise); with --noise off repeats are identical.
+    #[arg(long, default_value_t = 1, requires = "scenarios")]
+    pub repeats: u32,
+    /// Targets per world: the first N (suite: default 4 of the 8 it places; scenario
+    /// files: default all of the file's).
+    #[arg(long)]
+    pub targets: Option<usize>,
     /// Vehicle model: kinematic or quadrotor.
     #[arg(long, default_value = "kinematic")]
     pub dynamics: DynamicsKind,
@@ -59,19 +68,31 @@ pub struct Args {
 
 /// Runs the evaluation.
 pub fn run(args: Args) -> Result<()> {
-    let levels: Vec<Level> =
-        args.levels.iter().map(|l| l.parse::<Level>().map_err(anyhow::Error::msg)).collect::<Result<_>>()?;
-    for s in &args.sizes {
-        anyhow::ensure!(*s == 5 || *s == 20, "--sizes: {s} is not a suite size (allowed: 5, 20)");
-    }
-    anyhow::ensure!(args.layouts >= 1, "--layouts must be at least 1");
-    anyhow::ensure!(
-        (1..=8).contains(&args.targets),
-        "--targets must be in [1, 8] (the suite places 8 per world)"
-    );
+    let (instances, files) = if args.scenarios.is_empty() {
+        let levels: Vec<Level> = args
+            .levels
+            .iter()
+            .map(|l| l.parse::<Level>().map_err(anyhow::Error::msg))
+            .collect::<Result<_>>()?;
+        for s in &args.sizes {
+            anyhow::ensure!(*s == 5 || *s == 20, "--sizes: {s} is not a suite size (allowed: 5, 20)");
+        }
+        anyhow::ensure!(args.layouts >= 1, "--layouts must be at least 1");
+        let targets = args.targets.unwrap_or(4);
+        anyhow::ensure!(
+            (1..=8).contains(&targets),
+            "--targets: {targets} is out of range (allowed: 1..=8; the suite places 8 per world)"
+        );
+        (instances(&args.sizes, &levels, args.first_layout, args.layouts, targets), Files::new())
+    } else {
+        anyhow::ensure!(args.repeats >= 1, "--repeats: 0 is out of range (allowed: at least 1)");
+        let files = load_scenarios(&args.scenarios)?;
+        (file_instances(&files, args.targets, args.repeats)?, files)
+    };
     let spec = EvalSpec {
         methods: args.methods.clone(),
-        instances: instances(&args.sizes, &levels, args.first_layout, args.layouts, args.targets),
+        instances,
+        files,
         dynamics: args.dynamics,
         sensor_noise: args.noise == "on",
     };
@@ -82,6 +103,23 @@ pub fn run(args: Args) -> Result<()> {
     println!("{summary}");
     println!("results: {}", args.out.display());
     Ok(())
+}
+
+/// Loads and validates scenario files, keyed by their path as given. A path that appears
+/// twice, or that cannot be written in a CSV field (a comma, quote or line break), is
+/// refused, as is any file with an error (which names the field).
+fn load_scenarios(paths: &[PathBuf]) -> Result<Files> {
+    let mut files = Files::new();
+    for p in paths {
+        let key = p.to_str().with_context(|| format!("--scenarios: {} is not valid UTF-8", p.display()))?;
+        anyhow::ensure!(
+            !key.contains([',', '"', '\n', '\r']),
+            "--scenarios: `{key}` contains a comma, quote or line break, which episodes.csv cannot hold; rename it"
+        );
+        let sc = Scenario::load(p).with_context(|| format!("--scenarios: {}", p.display()))?;
+        anyhow::ensure!(files.insert(key.to_string(), sc).is_none(), "--scenarios: {key} is given twice");
+    }
+    Ok(files)
 }
 
 /// Runs a spec into `out` and writes the summaries; returns the Markdown table. Shared

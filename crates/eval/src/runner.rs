@@ -19,15 +19,37 @@ use trinav_sim::{
     run_episode, Contact, DynamicsKind, Level, ObstacleKind, Scenario, Sim, SimOptions, SuiteSize,
 };
 
-/// One test instance: a suite cell, a layout and a target.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+/// Where an instance's world comes from.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum World {
+    /// A cell of the paper's suite and a layout seed of its generator.
+    Suite {
+        /// World size (5 or 20 m).
+        size: u32,
+        /// Congestion level.
+        level: Level,
+        /// Layout seed of the suite generator.
+        layout_seed: u64,
+    },
+    /// A scenario file (its path as given), flown for the `repeat`-th time: repeats
+    /// differ only in the simulator seed (sensor noise, dropouts, pose noise).
+    File {
+        /// The file's path as given on the command line; the key into [`Files`].
+        scenario: String,
+        /// Repeat index, from 0.
+        repeat: u32,
+    },
+}
+
+/// Scenario files of an evaluation, parsed and validated, by their path as given.
+pub type Files = std::collections::BTreeMap<String, Scenario>;
+
+/// One test instance: a world (suite cell and layout, or a scenario file and repeat) and a
+/// target.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub struct Instance {
-    /// World size (5 or 20 m).
-    pub size: u32,
-    /// Congestion level name (`none`, `low`, `moderate`, `high`).
-    pub level: Level,
-    /// Layout seed of the suite generator.
-    pub layout_seed: u64,
+    /// The world.
+    pub world: World,
     /// Target index in the scenario.
     pub target: usize,
 }
@@ -37,27 +59,79 @@ pub fn level_rank(l: Level) -> usize {
     Level::ALL.iter().position(|x| *x == l).unwrap_or(0)
 }
 
+/// 64-bit finalizer (SplitMix64's), used to mix instance coordinates into a seed.
+fn mix64(mut z: u64) -> u64 {
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
 impl Instance {
-    /// The suite scenario of this instance.
-    pub fn scenario(&self) -> Result<Scenario> {
-        let size = match self.size {
-            5 => SuiteSize::S5,
-            20 => SuiteSize::S20,
-            s => anyhow::bail!("unknown suite size {s}; expected 5 or 20"),
-        };
-        Ok(trinav_sim::paper_cell(size, self.level, self.layout_seed))
+    /// An instance of the paper's suite.
+    pub fn suite(size: u32, level: Level, layout_seed: u64, target: usize) -> Self {
+        Self { world: World::Suite { size, level, layout_seed }, target }
+    }
+
+    /// The suite coordinates (size, level, layout seed), or `None` for a scenario file.
+    pub fn suite_cell(&self) -> Option<(u32, Level, u64)> {
+        match self.world {
+            World::Suite { size, level, layout_seed } => Some((size, level, layout_seed)),
+            World::File { .. } => None,
+        }
+    }
+
+    /// The scenario of this instance: generated for a suite cell, looked up in `files`
+    /// for a scenario file.
+    pub fn scenario(&self, files: &Files) -> Result<Scenario> {
+        match &self.world {
+            World::Suite { size, level, layout_seed } => {
+                let size = match size {
+                    5 => SuiteSize::S5,
+                    20 => SuiteSize::S20,
+                    s => anyhow::bail!("unknown suite size {s}; expected 5 or 20"),
+                };
+                Ok(trinav_sim::paper_cell(size, *level, *layout_seed))
+            }
+            World::File { scenario, .. } => files
+                .get(scenario)
+                .cloned()
+                .with_context(|| format!("scenario file {scenario} is not loaded in this evaluation")),
+        }
     }
 
     /// Simulator seed of this instance (sensor noise, etc.): the same for every method.
+    /// For a scenario file it follows from the file's base name (so `./a.toml` and `a.toml`
+    /// agree), the target and the repeat.
     pub fn sim_seed(&self) -> u64 {
-        // SplitMix-style mixing of the instance coordinates.
-        let mut z = self.layout_seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
-            ^ (self.target as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9)
-            ^ (self.size as u64) << 48
-            ^ (level_rank(self.level) as u64) << 56;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        match &self.world {
+            World::Suite { size, level, layout_seed } => mix64(
+                layout_seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+                    ^ (self.target as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9)
+                    ^ (*size as u64) << 48
+                    ^ (level_rank(*level) as u64) << 56,
+            ),
+            World::File { scenario, repeat } => {
+                let base = Path::new(scenario).file_name().and_then(|n| n.to_str()).unwrap_or(scenario);
+                // FNV-1a of the base name: stable across platforms and Rust versions.
+                let name = base.bytes().fold(0xCBF2_9CE4_8422_2325u64, |h, b| {
+                    (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01B3)
+                });
+                mix64(
+                    name ^ (self.target as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9)
+                        ^ u64::from(*repeat).wrapping_mul(0x9E37_79B9_7F4A_7C15),
+                )
+            }
+        }
+    }
+
+    /// Sort key: suite instances first (size, level, layout, target), then files.
+    fn order_key(&self) -> (u8, u32, usize, u64, &str, u32, usize) {
+        match &self.world {
+            World::Suite { size, level, layout_seed } => {
+                (0, *size, level_rank(*level), *layout_seed, "", 0, self.target)
+            }
+            World::File { scenario, repeat } => (1, 0, 0, 0, scenario.as_str(), *repeat, self.target),
+        }
     }
 }
 
@@ -75,7 +149,7 @@ pub fn instances(
         for &level in levels {
             for layout_seed in first_layout..first_layout + layouts {
                 for target in 0..targets {
-                    v.push(Instance { size, level, layout_seed, target });
+                    v.push(Instance::suite(size, level, layout_seed, target));
                 }
             }
         }
@@ -83,19 +157,33 @@ pub fn instances(
     v
 }
 
+/// The instances of scenario files: every file x its first `targets` targets (all of them
+/// when `None`) x `repeats` repeats. Fails, naming the file, when a file has fewer targets.
+pub fn file_instances(files: &Files, targets: Option<usize>, repeats: u32) -> Result<Vec<Instance>> {
+    let mut v = Vec::new();
+    for (name, sc) in files {
+        let n = sc.targets.len();
+        let k = targets.unwrap_or(n);
+        anyhow::ensure!(
+            (1..=n).contains(&k),
+            "--targets: {k} is out of range for {name}, which has {n} target(s) (allowed: 1..={n})"
+        );
+        for repeat in 0..repeats {
+            for target in 0..k {
+                v.push(Instance { world: World::File { scenario: name.clone(), repeat }, target });
+            }
+        }
+    }
+    Ok(v)
+}
+
 /// One evaluated episode: a row of the per-episode CSV.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EpisodeRow {
     /// Method (planner) name.
     pub method: String,
-    /// World size (m).
-    pub size: u32,
-    /// Congestion level.
-    pub level: Level,
-    /// Layout seed.
-    pub layout_seed: u64,
-    /// Target index.
-    pub target: usize,
+    /// The instance flown.
+    pub instance: Instance,
     /// `success`, `collision`, `exit` or `timeout`.
     pub outcome: String,
     /// Control steps taken.
@@ -118,15 +206,7 @@ pub struct EpisodeRow {
 
 impl EpisodeRow {
     fn key(&self) -> (String, Instance) {
-        (
-            self.method.clone(),
-            Instance {
-                size: self.size,
-                level: self.level,
-                layout_seed: self.layout_seed,
-                target: self.target,
-            },
-        )
+        (self.method.clone(), self.instance.clone())
     }
 }
 
@@ -143,6 +223,8 @@ pub struct EvalSpec {
     pub methods: Vec<String>,
     /// Instances, identical for every method.
     pub instances: Vec<Instance>,
+    /// The scenario files the instances refer to (empty for the suite alone).
+    pub files: Files,
     /// Vehicle model.
     pub dynamics: DynamicsKind,
     /// Sensor noise on (the scenario's noise model) or off.
@@ -156,7 +238,7 @@ pub fn run_one(
     spec: &EvalSpec,
     factory: &dyn PlannerFactory,
 ) -> Result<EpisodeRow> {
-    let scenario = inst.scenario()?;
+    let scenario = inst.scenario(&spec.files)?;
     let mut planner = factory.make(method, &scenario)?;
     let opts = SimOptions { dynamics: spec.dynamics, sensor_noise: spec.sensor_noise, seed: inst.sim_seed() };
     let mut sim = Sim::new(&scenario, inst.target, &opts).with_context(|| format!("instance {inst:?}"))?;
@@ -171,10 +253,7 @@ pub fn run_one(
     };
     Ok(EpisodeRow {
         method: method.to_string(),
-        size: inst.size,
-        level: inst.level,
-        layout_seed: inst.layout_seed,
-        target: inst.target,
+        instance: inst.clone(),
         outcome: ep.termination.as_str().to_string(),
         steps: ep.steps,
         path_length: metrics::path_length(&xy),
@@ -236,7 +315,7 @@ pub fn run_eval(
     let todo: Vec<(String, Instance)> = spec
         .methods
         .iter()
-        .flat_map(|m| spec.instances.iter().map(move |i| (m.clone(), *i)))
+        .flat_map(|m| spec.instances.iter().map(move |i| (m.clone(), i.clone())))
         .filter(|k| !done.contains(k))
         .collect();
     if let Some(dir) = episodes_csv.parent() {
@@ -268,17 +347,14 @@ pub fn run_eval(
     writer.into_inner().map_err(|_| anyhow::anyhow!("writer poisoned"))?.sync_all()?;
     rows.extend(fresh);
     // Return only this spec's episodes (the file may hold others from earlier runs).
-    let wanted: HashSet<(String, Instance)> =
-        spec.methods.iter().flat_map(|m| spec.instances.iter().map(move |i| (m.clone(), *i))).collect();
+    let wanted: HashSet<(String, Instance)> = spec
+        .methods
+        .iter()
+        .flat_map(|m| spec.instances.iter().map(move |i| (m.clone(), i.clone())))
+        .collect();
     rows.retain(|r| wanted.contains(&r.key()));
     rows.sort_by(|a, b| {
-        (a.method.as_str(), a.size, level_rank(a.level), a.layout_seed, a.target).cmp(&(
-            b.method.as_str(),
-            b.size,
-            level_rank(b.level),
-            b.layout_seed,
-            b.target,
-        ))
+        (a.method.as_str(), a.instance.order_key()).cmp(&(b.method.as_str(), b.instance.order_key()))
     });
     Ok(rows)
 }
@@ -314,7 +390,7 @@ fn opt(v: Option<f64>) -> String {
 impl EpisodeRow {
     /// The CSV header line.
     pub fn header() -> &'static str {
-        "method,size,level,layout_seed,target,outcome,steps,path_length,clearance,clearance_surface,smoothness,plan_time_ms,energy_j,collider,collider_kind,collider_bearing_rad,collider_warning_steps\n"
+        "method,size,level,layout_seed,target,outcome,steps,path_length,clearance,clearance_surface,smoothness,plan_time_ms,energy_j,collider,collider_kind,collider_bearing_rad,collider_warning_steps,scenario,repeat\n"
     }
 
     /// One CSV line (with the trailing newline).
@@ -332,13 +408,20 @@ impl EpisodeRow {
                 c.warning_steps.map_or("never".to_string(), |s| s.to_string())
             ),
         };
+        // World columns: size, level, layout seed for a suite instance; scenario file and
+        // repeat for a file instance; the other three or two are empty.
+        let (size, level, layout, file, repeat) = match &self.instance.world {
+            World::Suite { size, level, layout_seed } => {
+                (size.to_string(), level.to_string(), layout_seed.to_string(), String::new(), String::new())
+            }
+            World::File { scenario, repeat } => {
+                (String::new(), String::new(), String::new(), scenario.clone(), repeat.to_string())
+            }
+        };
         format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{contact}\n",
+            "{},{size},{level},{layout},{},{},{},{},{},{},{},{},{},{contact},{file},{repeat}\n",
             self.method,
-            self.size,
-            self.level,
-            self.layout_seed,
-            self.target,
+            self.instance.target,
             self.outcome,
             self.steps,
             self.path_length,
@@ -351,7 +434,7 @@ impl EpisodeRow {
     }
 
     fn from_record(f: &[String]) -> Result<Self> {
-        anyhow::ensure!(f.len() == 17, "expected 17 fields, found {}", f.len());
+        anyhow::ensure!(f.len() == 19, "expected 19 fields, found {}", f.len());
         let num = |i: usize| -> Result<f64> {
             f[i].parse::<f64>().with_context(|| format!("field {i}: `{}`", f[i]))
         };
@@ -364,10 +447,21 @@ impl EpisodeRow {
         };
         Ok(EpisodeRow {
             method: f[0].clone(),
-            size: f[1].parse()?,
-            level: f[2].parse::<Level>().map_err(anyhow::Error::msg)?,
-            layout_seed: f[3].parse()?,
-            target: f[4].parse()?,
+            instance: Instance {
+                world: if f[17].is_empty() {
+                    World::Suite {
+                        size: f[1].parse().with_context(|| format!("size: `{}`", f[1]))?,
+                        level: f[2].parse::<Level>().map_err(|e| anyhow::anyhow!("level: {e}"))?,
+                        layout_seed: f[3].parse().with_context(|| format!("layout_seed: `{}`", f[3]))?,
+                    }
+                } else {
+                    World::File {
+                        scenario: f[17].clone(),
+                        repeat: f[18].parse().with_context(|| format!("repeat: `{}`", f[18]))?,
+                    }
+                },
+                target: f[4].parse().with_context(|| format!("target: `{}`", f[4]))?,
+            },
             outcome: f[5].clone(),
             steps: f[6].parse()?,
             path_length: num(7)?,
@@ -400,10 +494,7 @@ mod tests {
     fn row(contact: Option<Contact>) -> EpisodeRow {
         EpisodeRow {
             method: "mpc".into(),
-            size: 5,
-            level: Level::High,
-            layout_seed: 3,
-            target: 1,
+            instance: Instance::suite(5, Level::High, 3, 1),
             outcome: if contact.is_some() { "collision" } else { "success" }.into(),
             steps: 41,
             path_length: 2.0500000000000003,
@@ -452,7 +543,7 @@ mod tests {
             assert_eq!(a.contact, b.contact);
             assert_eq!(a.clearance, b.clearance);
         }
-        assert!(text.contains(",7,moving,-1.2345678901234567,never\n"), "{text}");
+        assert!(text.contains(",7,moving,-1.2345678901234567,never,,\n"), "{text}");
     }
 
     #[test]
@@ -473,7 +564,7 @@ mod tests {
         assert!(e.contains("header") && e.contains("another --out"), "{e}");
         let path = tmp("badkind");
         let line =
-            row(None).to_line().replace(",,,,\n", ",3,rock,0.1,never\n").replace("success", "collision");
+            row(None).to_line().replace(",,,,,,\n", ",3,rock,0.1,never,,\n").replace("success", "collision");
         std::fs::write(&path, format!("{}{line}{line}", EpisodeRow::header())).unwrap();
         let e = read_rows(&path).unwrap_err().to_string();
         assert!(e.contains("rock"), "{e}");

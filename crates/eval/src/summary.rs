@@ -8,7 +8,7 @@
 //! surface convention is reported beside it.
 
 use crate::metrics::{mean_std, wilson, Interval, Z95};
-use crate::runner::{level_rank, EpisodeRow};
+use crate::runner::{level_rank, EpisodeRow, World};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write;
@@ -19,15 +19,58 @@ use trinav_sim::Level;
 /// 0.5 m) moving 0.27 m aside (cylinder 0.2 m + body 0.07 m) takes a 63 deg arc, 1.1 s.
 pub const LATE_WARNING_STEPS: usize = 10;
 
-/// One (method, size, level) cell.
+/// What a summary row groups: a suite cell (every layout of it) or a scenario file (every
+/// repeat of it).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub enum Cell {
+    /// A suite cell.
+    Suite {
+        /// World size (m).
+        size: u32,
+        /// Congestion level.
+        level: Level,
+    },
+    /// A scenario file, by its path as given.
+    File(String),
+}
+
+impl Cell {
+    /// The cell of an episode's world.
+    pub fn of(world: &World) -> Self {
+        match world {
+            World::Suite { size, level, .. } => Cell::Suite { size: *size, level: *level },
+            World::File { scenario, .. } => Cell::File(scenario.clone()),
+        }
+    }
+
+    /// Whether this is the suite cell (`size`, `level`).
+    pub fn is_suite(&self, size: u32, level: Level) -> bool {
+        *self == Cell::Suite { size, level }
+    }
+
+    /// The suite size, or `None` for a scenario file.
+    pub fn size(&self) -> Option<u32> {
+        match self {
+            Cell::Suite { size, .. } => Some(*size),
+            Cell::File(_) => None,
+        }
+    }
+
+    fn order_key(&self) -> (u8, u32, usize, &str) {
+        match self {
+            Cell::Suite { size, level } => (0, *size, level_rank(*level), ""),
+            Cell::File(f) => (1, 0, 0, f.as_str()),
+        }
+    }
+}
+
+/// One (method, cell) summary.
 #[derive(Debug, Clone, Serialize)]
 pub struct CellSummary {
     /// Method.
     pub method: String,
-    /// World size (m).
-    pub size: u32,
-    /// Congestion level.
-    pub level: Level,
+    /// The suite cell or scenario file.
+    pub cell: Cell,
     /// Episodes.
     pub episodes: usize,
     /// Successes.
@@ -59,18 +102,23 @@ pub struct CellSummary {
     pub energy_j: Option<(f64, f64)>,
 }
 
-/// Groups rows by (size, level, method) and summarises each group; method order follows
-/// `method_order` (methods not listed come after, alphabetically).
+/// Groups rows by (cell, method) and summarises each group: suite cells first (by size,
+/// then level), then scenario files (by path); method order follows `method_order`
+/// (methods not listed come after, alphabetically).
 pub fn summarise(rows: &[EpisodeRow], method_order: &[String]) -> Vec<CellSummary> {
     let rank = |m: &str| method_order.iter().position(|x| x == m).unwrap_or(usize::MAX);
-    let mut groups: BTreeMap<(u32, usize, usize, String), Vec<&EpisodeRow>> = BTreeMap::new();
+    // (cell order, method rank, method) -> (cell, rows)
+    type Key = ((u8, u32, usize, String), usize, String);
+    let mut groups: BTreeMap<Key, (Cell, Vec<&EpisodeRow>)> = BTreeMap::new();
     for r in rows {
-        groups.entry((r.size, level_rank(r.level), rank(&r.method), r.method.clone())).or_default().push(r);
+        let cell = Cell::of(&r.instance.world);
+        let (a, b, c, d) = cell.order_key();
+        let key = ((a, b, c, d.to_string()), rank(&r.method), r.method.clone());
+        groups.entry(key).or_insert_with(|| (cell, Vec::new())).1.push(r);
     }
     groups
         .into_iter()
-        .map(|((size, level_ix, _, method), rs)| {
-            let level = Level::ALL[level_ix];
+        .map(|((_, _, method), (cell, rs))| {
             let n = rs.len();
             let count = |o: &str| rs.iter().filter(|r| r.outcome == o).count();
             let ok: Vec<&&EpisodeRow> = rs.iter().filter(|r| r.outcome == "success").collect();
@@ -85,8 +133,7 @@ pub fn summarise(rows: &[EpisodeRow], method_order: &[String]) -> Vec<CellSummar
             };
             CellSummary {
                 method,
-                size,
-                level,
+                cell,
                 episodes: n,
                 successes: succ,
                 success: wilson(succ, n, Z95),
@@ -121,22 +168,25 @@ fn pm(v: Option<(f64, f64)>, digits: usize) -> String {
     }
 }
 
-/// The summary CSV.
+/// The summary CSV: one row per (method, cell). Suite cells fill `size` and `level`,
+/// scenario files `scenario` (the others are empty).
 pub fn to_csv(cells: &[CellSummary]) -> String {
     let mut s = String::from(
-        "method,size,level,episodes,successes,success_rate,success_lo95,success_hi95,collisions,exits,timeouts,plan_time_ms,path_length_mean,path_length_std,clearance_mean,clearance_std,clearance_surface_mean,clearance_surface_std,smoothness_mean,smoothness_std,energy_j_mean,energy_j_std,collisions_moving,collisions_late\n",
+        "method,size,level,episodes,successes,success_rate,success_lo95,success_hi95,collisions,exits,timeouts,plan_time_ms,path_length_mean,path_length_std,clearance_mean,clearance_std,clearance_surface_mean,clearance_surface_std,smoothness_mean,smoothness_std,energy_j_mean,energy_j_std,collisions_moving,collisions_late,scenario\n",
     );
     let f = |v: Option<(f64, f64)>| match v {
         Some((m, sd)) => format!("{m},{sd}"),
         None => ",".into(),
     };
     for c in cells {
+        let (size, level, file) = match &c.cell {
+            Cell::Suite { size, level } => (size.to_string(), level.to_string(), String::new()),
+            Cell::File(name) => (String::new(), String::new(), name.clone()),
+        };
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{size},{level},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{file}",
             c.method,
-            c.size,
-            c.level,
             c.episodes,
             c.successes,
             c.success.estimate,
@@ -161,11 +211,31 @@ pub fn to_csv(cells: &[CellSummary]) -> String {
 /// Paper reference numbers for one cell: success %, plan time (ms).
 pub type PaperLookup<'a> = &'a dyn Fn(&str, u32, Level) -> Option<f64>;
 
+/// One Markdown table row: `first` (level or scenario), then the method's figures, with a
+/// paper column when `paper` is `Some`.
+fn markdown_row(s: &mut String, first: &str, c: &CellSummary, paper: Option<String>) {
+    let paper = paper.map(|p| format!(" {p} |")).unwrap_or_default();
+    let _ = writeln!(
+        s,
+        "| {first} | {} | {:.1} [{:.1}, {:.1}] |{paper} {:.4} | {} | {} | {} | {} | {} |",
+        c.method,
+        100.0 * c.success.estimate,
+        100.0 * c.success.lo,
+        100.0 * c.success.hi,
+        c.plan_time_ms,
+        pm(c.path_length, 2),
+        pm(c.clearance, 2),
+        pm(c.smoothness, 2),
+        pm(c.energy_j, 1),
+        c.episodes
+    );
+}
+
 /// A Markdown table in the paper's layout (one block per size), with the paper's success
-/// rate beside ours when `paper` knows it.
+/// rate beside ours when `paper` knows it; scenario files follow in a block of their own.
 pub fn to_markdown(cells: &[CellSummary], paper: Option<PaperLookup<'_>>) -> String {
     let mut s = String::new();
-    let mut sizes: Vec<u32> = cells.iter().map(|c| c.size).collect();
+    let mut sizes: Vec<u32> = cells.iter().filter_map(|c| c.cell.size()).collect();
     sizes.dedup();
     for size in sizes {
         let _ = writeln!(s, "\n#### {size} x {size} m\n");
@@ -174,27 +244,29 @@ pub fn to_markdown(cells: &[CellSummary], paper: Option<PaperLookup<'_>>) -> Str
             "| Env | Method | Success % [95 % CI] | Paper % | Plan time (ms) | Path length (m) | Clearance (m) | Smoothness | Energy (J) | n |"
         );
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
-        for c in cells.iter().filter(|c| c.size == size) {
+        for c in cells {
+            let Cell::Suite { size: cs, level } = c.cell else { continue };
+            if cs != size {
+                continue;
+            }
             let paper_cell = paper
-                .and_then(|p| p(&c.method, c.size, c.level))
+                .and_then(|p| p(&c.method, size, level))
                 .map(|v| format!("{v:.0}"))
                 .unwrap_or("–".into());
-            let _ = writeln!(
-                s,
-                "| {} | {} | {:.1} [{:.1}, {:.1}] | {} | {:.4} | {} | {} | {} | {} | {} |",
-                c.level,
-                c.method,
-                100.0 * c.success.estimate,
-                100.0 * c.success.lo,
-                100.0 * c.success.hi,
-                paper_cell,
-                c.plan_time_ms,
-                pm(c.path_length, 2),
-                pm(c.clearance, 2),
-                pm(c.smoothness, 2),
-                pm(c.energy_j, 1),
-                c.episodes
-            );
+            markdown_row(&mut s, &level.to_string(), c, Some(paper_cell));
+        }
+    }
+    if cells.iter().any(|c| matches!(c.cell, Cell::File(_))) {
+        let _ = writeln!(s, "\n#### Scenario files\n");
+        let _ = writeln!(
+            s,
+            "| Scenario | Method | Success % [95 % CI] | Plan time (ms) | Path length (m) | Clearance (m) | Smoothness | Energy (J) | n |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+        for c in cells {
+            if let Cell::File(name) = &c.cell {
+                markdown_row(&mut s, name, c, None);
+            }
         }
     }
     s.push_str(&failures_markdown(cells));
@@ -210,18 +282,14 @@ pub fn failures_markdown(cells: &[CellSummary]) -> String {
          | Size | Env | Method | Collisions | with moving | late | Exits | Timeouts | n |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     for c in cells {
+        let (size, env) = match &c.cell {
+            Cell::Suite { size, level } => (size.to_string(), level.to_string()),
+            Cell::File(name) => ("file".to_string(), name.clone()),
+        };
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-            c.size,
-            c.level,
-            c.method,
-            c.collisions,
-            c.collisions_moving,
-            c.collisions_late,
-            c.exits,
-            c.timeouts,
-            c.episodes
+            "| {size} | {env} | {} | {} | {} | {} | {} | {} | {} |",
+            c.method, c.collisions, c.collisions_moving, c.collisions_late, c.exits, c.timeouts, c.episodes
         );
     }
     s
@@ -234,10 +302,7 @@ mod tests {
     fn row(method: &str, outcome: &str, len: f64) -> EpisodeRow {
         EpisodeRow {
             method: method.into(),
-            size: 5,
-            level: Level::High,
-            layout_seed: 0,
-            target: 0,
+            instance: crate::runner::Instance::suite(5, Level::High, 0, 0),
             outcome: outcome.into(),
             steps: 10,
             path_length: len,

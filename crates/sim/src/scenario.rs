@@ -18,7 +18,7 @@ pub const DEFAULT_CAPTURE_RADIUS: f64 = 0.1;
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// The file could not be read.
-    #[error("cannot read scenario `{path}`: {source}")]
+    #[error("cannot read scenario `{path}`")]
     Io {
         /// File path.
         path: PathBuf,

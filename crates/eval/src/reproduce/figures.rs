@@ -3,7 +3,7 @@
 //! bars of energy and success per method.
 
 use crate::registry::paper_name;
-use crate::runner::{Instance, PlannerFactory};
+use crate::runner::{Files, Instance, PlannerFactory, World};
 use crate::summary::CellSummary;
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
@@ -124,7 +124,7 @@ pub fn trajectories(
     methods: &[String],
     inst: &Instance,
 ) -> Result<(Figure, Vec<(String, String)>)> {
-    let sc = inst.scenario()?;
+    let sc = inst.scenario(&Files::new())?;
     let mut trajs = Vec::new();
     let mut outcomes = Vec::new();
     for m in methods {
@@ -138,11 +138,15 @@ pub fn trajectories(
         trajs.push(Trajectory { name: format!("{} ({})", paper_name(m), ep.termination.as_str()), poses });
     }
     let cfg = TrajectoryConfig {
-        title: format!(
-            "{} x {} m {}, layout {}, target {}",
-            inst.size, inst.size, inst.level, inst.layout_seed, inst.target
-        ),
-        arrow_every: if inst.size == 5 { 6 } else { 12 },
+        title: match &inst.world {
+            World::Suite { size, level, layout_seed } => {
+                format!("{size} x {size} m {level}, layout {layout_seed}, target {}", inst.target)
+            }
+            World::File { scenario, repeat } => {
+                format!("{scenario}, repeat {repeat}, target {}", inst.target)
+            }
+        },
+        arrow_every: if sc.workspace.x_max - sc.workspace.x_min < 10.0 { 6 } else { 12 },
         ..TrajectoryConfig::default()
     };
     let files = write_trajectories(&world_of(&sc, inst.target), &trajs, &cfg, &dir.join("trajectories"))?;
@@ -159,7 +163,7 @@ pub fn path_steps(
     inst: &Instance,
     count: usize,
 ) -> Result<Vec<Figure>> {
-    let sc = inst.scenario()?;
+    let sc = inst.scenario(&Files::new())?;
     let mut sim = Sim::new(&sc, inst.target, &SimOptions { seed: inst.sim_seed(), ..SimOptions::default() })?;
     let mut wrapped =
         SShape::new(sshape.unwrap_or(SShapeConfig { amplitude: 0.0, ..SShapeConfig::default() }), planner)?;
@@ -315,7 +319,7 @@ pub fn method_bars(
     y_max: Option<f64>,
 ) -> Result<Option<Figure>> {
     let levels: Vec<Level> =
-        Level::ALL.into_iter().filter(|l| cells.iter().any(|c| c.size == size && c.level == *l)).collect();
+        Level::ALL.into_iter().filter(|l| cells.iter().any(|c| c.cell.is_suite(size, *l))).collect();
     if levels.is_empty() {
         return Ok(None);
     }
@@ -324,7 +328,7 @@ pub fn method_bars(
         let mut values = Vec::new();
         let mut whiskers = Vec::new();
         for l in &levels {
-            let v = cells.iter().find(|c| c.size == size && c.level == *l && &c.method == m).and_then(value);
+            let v = cells.iter().find(|c| c.cell.is_suite(size, *l) && &c.method == m).and_then(value);
             values.push(v.map(|x| x.0));
             whiskers.push(v.map(|x| x.1));
         }

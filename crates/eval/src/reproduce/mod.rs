@@ -21,7 +21,7 @@ pub mod tables;
 
 use crate::paper::{self, LabelledTable};
 use crate::registry::{paper_name, Registry, LEARNED_METHODS};
-use crate::runner::{instances, read_rows, run_eval, EpisodeRow, EvalSpec, Instance};
+use crate::runner::{instances, read_rows, run_eval, EpisodeRow, EvalSpec, Files, Instance};
 use crate::summary::{summarise, to_csv, CellSummary};
 use ablation::{Source, TrainPlan};
 use anyhow::{Context, Result};
@@ -225,6 +225,7 @@ fn eval_stage(
     let spec = EvalSpec {
         methods: methods.iter().map(|(m, _)| m.clone()).collect(),
         instances: insts.to_vec(),
+        files: Files::new(),
         dynamics: DynamicsKind::Kinematic,
         sensor_noise: true,
     };
@@ -732,7 +733,7 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
             Some((ck, s)) => {
                 let r = trinav_ppo::Policy::load(&ck)
                     .map_err(anyhow::Error::from)
-                    .and_then(|p| factory::learned_planner(p, pm, &inst.scenario()?))
+                    .and_then(|p| factory::learned_planner(p, pm, &inst.scenario(&Files::new())?))
                     .and_then(|lp| figures::path_steps(&fig_dir, lp, s, &inst, 4));
                 match r {
                     Ok(figs) => {
@@ -807,12 +808,15 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
 /// trajectory figure shows paths rather than early collisions.
 fn showcase_instance(rows: &[EpisodeRow], first_layout: u64) -> Instance {
     let mut count: BTreeMap<(u64, usize), usize> = BTreeMap::new();
-    for r in rows.iter().filter(|r| r.size == 20 && r.level == Level::High) {
-        *count.entry((r.layout_seed, r.target)).or_default() += usize::from(r.outcome == "success");
+    for r in rows {
+        if let Some((20, Level::High, layout_seed)) = r.instance.suite_cell() {
+            *count.entry((layout_seed, r.instance.target)).or_default() +=
+                usize::from(r.outcome == "success");
+        }
     }
     let best = count.iter().max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0))).map(|(k, _)| *k);
     let (layout_seed, target) = best.unwrap_or((first_layout, 0));
-    Instance { size: 20, level: Level::High, layout_seed, target }
+    Instance::suite(20, Level::High, layout_seed, target)
 }
 
 fn header(

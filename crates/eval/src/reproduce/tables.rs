@@ -4,7 +4,7 @@
 use crate::metrics::Interval;
 use crate::paper::{self, LabelledTable, MeanStd, Method, Metrics};
 use crate::registry::paper_name;
-use crate::summary::CellSummary;
+use crate::summary::{Cell, CellSummary};
 use std::fmt::Write;
 use trinav_sim::Level;
 
@@ -61,7 +61,7 @@ pub fn env_table(size: u32, cells: &[CellSummary], method_order: &[String]) -> S
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
     for level in Level::ALL {
         for m in method_order {
-            let Some(c) = cells.iter().find(|c| c.size == size && c.level == level && &c.method == m) else {
+            let Some(c) = cells.iter().find(|c| c.cell.is_suite(size, level) && &c.method == m) else {
                 continue;
             };
             let prow = paper_method(m).and_then(|pm_| paper::env_row(pm_, size, level));
@@ -202,8 +202,12 @@ pub fn best_row_sentence(lines: &[AblationLine<'_>]) -> String {
 /// Sentences listing the cells where the paper's success rate lies outside our interval.
 pub fn env_differences(size: u32, cells: &[CellSummary]) -> Vec<String> {
     let mut v = Vec::new();
-    for c in cells.iter().filter(|c| c.size == size) {
-        let Some(r) = paper_method(&c.method).and_then(|m| paper::env_row(m, size, c.level)) else {
+    for c in cells {
+        let Cell::Suite { size: cs, level } = c.cell else { continue };
+        if cs != size {
+            continue;
+        }
+        let Some(r) = paper_method(&c.method).and_then(|m| paper::env_row(m, size, level)) else {
             continue;
         };
         let verdict = verdict(&c.success, r.metrics.success_pct);
@@ -212,7 +216,7 @@ pub fn env_differences(size: u32, cells: &[CellSummary]) -> Vec<String> {
                 "{} x {} {}, {}: ours {:.1} % [{:.1}, {:.1}] vs the paper's {:.0} % ({verdict}).",
                 size,
                 size,
-                c.level,
+                level,
                 paper_name(&c.method),
                 100.0 * c.success.estimate,
                 100.0 * c.success.lo,
@@ -226,7 +230,7 @@ pub fn env_differences(size: u32, cells: &[CellSummary]) -> Vec<String> {
 
 /// The paper's headline ranking claims at the high level, checked on our numbers.
 pub fn ranking_claims(size: u32, cells: &[CellSummary]) -> Vec<String> {
-    let get = |m: &str| cells.iter().find(|c| c.size == size && c.level == Level::High && c.method == m);
+    let get = |m: &str| cells.iter().find(|c| c.cell.is_suite(size, Level::High) && c.method == m);
     let mut v = Vec::new();
     let pairs = [
         ("ppo-enhanced", "ppo-standard", "the enhanced method beats the standard one"),
@@ -270,8 +274,7 @@ mod tests {
     fn cell(method: &str, size: u32, level: Level, k: usize, n: usize) -> CellSummary {
         CellSummary {
             method: method.into(),
-            size,
-            level,
+            cell: Cell::Suite { size, level },
             episodes: n,
             successes: k,
             success: wilson(k, n, Z95),
