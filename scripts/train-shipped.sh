@@ -7,7 +7,7 @@
 #
 # usage: scripts/train-shipped.sh [OUT_DIR] [TRINAV_BINARY]
 # Defaults: runs/shipped and target/release/trinav (build it with cargo build --release).
-# About 17 minutes on 2 cores. Same binary, same result: every step is seeded.
+# About 20 minutes on 2 cores. Same binary, same result: every step is seeded.
 set -euo pipefail
 out=${1:-runs/shipped}
 bin=${2:-target/release/trinav}
@@ -42,13 +42,38 @@ for p in "${presets[@]}"; do
   cp "$dir/model.json" "$dir/model.safetensors" "policies/$p/"
   cp "$(dirname "$(dirname "$dir")")/progress.csv" "policies/$p/progress.csv"
 done
-# trinav-avoid (beyond the paper) ships seed 1, without a seed search: of the two seeds
-# trained it is the one that passes the single-obstacle check (seed 2 passes two of its
-# four cases; docs/training.md), and it is also the better on validation (68.0 vs 59.0).
+# trinav-avoid (beyond the paper): seeds 1-6, then a gate before validation. Its recipe
+# does not pass the single-obstacle check with every seed (docs/training.md), so each
+# candidate first flies the eight gate worlds of scenarios/avoid-gate/ (a cylinder on or
+# near the line to the target, noise off; disjoint from the test's four worlds, and passed
+# by MPC, DWA, APF and the oracle). Candidates that pass all eight go on to validation and
+# the best there ships; if none passes all eight, those with the most gate successes do.
 p=trinav-avoid
-if [ ! -f "$out/$p-s1/checkpoints/best/model.json" ]; then
-  RAYON_NUM_THREADS=2 "$bin" train --preset "$p" --seed 1 --steps 1000000 --out "$out/$p-s1" --no-progress
-fi
+avoid_seeds=(1 2 3 4 5 6)
+for s in "${avoid_seeds[@]}"; do
+  if [ ! -f "$out/$p-s$s/checkpoints/best/model.json" ]; then
+    RAYON_NUM_THREADS=1 "$bin" train --preset "$p" --seed "$s" --steps 1000000 \
+      --out "$out/$p-s$s" --no-progress &
+  fi
+  while [ "$(jobs -rp | wc -l)" -ge 2 ]; do sleep 1; done
+done
+wait
+methods=""
+for s in "${avoid_seeds[@]}"; do methods+="${methods:+,}policy:$out/$p-s$s/checkpoints/best"; done
+gate=$(ls scenarios/avoid-gate/*.toml | paste -sd, -)
+"$bin" eval --scenarios "$gate" --noise off --methods "$methods" --out "$out/gate-$p" --quiet > /dev/null
+# Gate successes per candidate (summary.csv: method in column 1, successes in column 5).
+awk -F, 'NR > 1 { g[$1] += $5 } END { for (m in g) print g[m], m }' "$out/gate-$p/summary.csv" \
+  | sort -k1,1nr -k2,2 > "$out/gate-$p/ranking.txt"
+top=$(head -1 "$out/gate-$p/ranking.txt" | awk '{print $1}')
+passers=$(awk -v t="$top" '$1 == t { print $2 }' "$out/gate-$p/ranking.txt" | paste -sd, -)
+echo "$p: gate successes (of 8) per seed:"; cat "$out/gate-$p/ranking.txt"
+"$bin" eval --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
+  --methods "$passers" --out "$out/validation-$p" --quiet > /dev/null
+best=$(awk -F, 'NR > 1 { s[$1] += $6; n[$1]++ } END { for (m in s) printf "%.6f %s\n", s[m] / n[m], m }' \
+  "$out/validation-$p/summary.csv" | sort -k1,1nr -k2,2 | tee "$out/validation-$p/ranking.txt" | head -1)
+dir=$(echo "$best" | awk '{print $2}' | sed -e 's/^policy://')
+echo "$p: best on validation among the gate's best ($top of 8): $best"
 mkdir -p "policies/$p"
-cp "$out/$p-s1/checkpoints/best/model.json" "$out/$p-s1/checkpoints/best/model.safetensors" "policies/$p/"
-cp "$out/$p-s1/progress.csv" "policies/$p/progress.csv"
+cp "$dir/model.json" "$dir/model.safetensors" "policies/$p/"
+cp "$(dirname "$(dirname "$dir")")/progress.csv" "policies/$p/progress.csv"

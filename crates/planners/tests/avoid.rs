@@ -132,3 +132,36 @@ fn the_shipped_scenario_file_is_this_world() {
     let file = Scenario::from_toml_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     assert_eq!(file, Scenario::from_toml_str(SINGLE).unwrap());
 }
+
+/// The gate worlds of `scenarios/avoid-gate/` (used by `scripts/train-shipped.sh` to pick
+/// the `trinav-avoid` seed) are fair: each blocks the straight line (the blind goal seeker
+/// hits the cylinder) and every classical planner, alone and in S-shape, passes it. Two
+/// candidates were dropped for failing this: a cylinder at (1.3, 0) before a target at
+/// (2, 0), which MPC hits, and one at (0.7, 0.05) before (1.5, 0), which APF hits.
+#[test]
+fn the_gate_worlds_block_the_line_and_every_classical_planner_passes_them() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/avoid-gate");
+    let mut files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    files.sort();
+    assert_eq!(files.len(), 8, "{files:?}");
+    // The test's four worlds: (obstacle y, target y) with the cylinder at x = 1, target x = 2.
+    let test_worlds = [(0.0, 0.0), (0.05, 0.0), (-0.1, 0.0), (0.0, 0.3)];
+    for f in &files {
+        let sc = Scenario::load(f).unwrap();
+        assert_eq!(sc.obstacles.len(), 1, "{}", f.display());
+        let o = sc.obstacles[0].position_at(0.0);
+        let t = &sc.targets[0];
+        assert!(
+            !test_worlds.iter().any(|&(oy, ty)| (o.x, o.y, t.x, t.y) == (1.0, oy, 2.0, ty)),
+            "{} is one of the test's worlds",
+            f.display()
+        );
+        let mut g = trinav_core::GoalPlanner::new(Default::default()).unwrap();
+        assert_eq!(run(&sc, &mut g).0, Termination::Collision, "{}: the line is not blocked", f.display());
+        for mut p in planners() {
+            let (term, steps, clear) = run(&sc, p.as_mut());
+            assert_eq!(term, Termination::Success, "{} on {}: {term:?} after {steps}", p.name(), f.display());
+            assert!(clear > 0.0);
+        }
+    }
+}
