@@ -41,65 +41,64 @@ fn shipped_policies_fly_through_the_registry() {
     }
 }
 
-/// Issue 5, item 7, for the learned planners: the single obstacle on the line to the
-/// target (`crates/planners/tests/avoid.rs` passes it for MPC, DWA, APF and the oracle).
-/// The four paper-preset policies FAIL it (docs/training.md, "The learned policies do not avoid a
-/// single obstacle on the line"), so the test is ignored; run it with
-/// `cargo test -p trinav-eval --test shipped_policies -- --ignored` to check a new policy.
-#[test]
-#[ignore = "known failure: the shipped policies collide (issue 5, docs/training.md)"]
-fn shipped_policies_pass_a_single_obstacle_on_the_line() {
-    // The world of crates/planners/tests/avoid.rs (a test there checks the file).
+/// The four worlds of `crates/planners/tests/avoid.rs`: (obstacle y, target y) with the
+/// cylinder at x = 1 and the target at x = 2.
+const SINGLE_OBSTACLE_WORLDS: [(f64, f64); 4] = [(0.0, 0.0), (0.05, 0.0), (-0.1, 0.0), (0.0, 0.3)];
+
+fn single_obstacle_world(oy: f64, ty: f64) -> trinav_sim::Scenario {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/single-obstacle.toml");
-    let sc = trinav_sim::Scenario::from_toml_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let text = std::fs::read_to_string(path)
+        .unwrap()
+        .replace("x = 1.0, y = 0.0, radius", &format!("x = 1.0, y = {oy}, radius"))
+        .replace("targets = [{ x = 2.0, y = 0.0 }]", &format!("targets = [{{ x = 2.0, y = {ty} }}]"));
+    let sc = trinav_sim::Scenario::from_toml_str(&text).unwrap();
+    assert_eq!(sc.obstacles.len(), 1);
+    sc
+}
+
+/// Flies `method` on the four single-obstacle worlds as `crates/planners/tests/avoid.rs`
+/// flies the classical planners (kinematic, noise off); returns the failures.
+fn single_obstacle_failures(method: &str) -> Vec<String> {
     let registry = Registry::new(policies());
     let mut failed = Vec::new();
-    for method in ["ppo-standard", "ppo-enhanced", "ppo-nomap", "ppo-nomap-sshape"] {
+    for (oy, ty) in SINGLE_OBSTACLE_WORLDS {
+        let sc = single_obstacle_world(oy, ty);
         let mut planner = registry.make(method, &sc).unwrap();
         let opts = SimOptions { sensor_noise: false, ..SimOptions::default() };
         let mut sim = Sim::new(&sc, 0, &opts).unwrap();
         let s = run_episode(&mut sim, planner.as_mut()).unwrap();
-        if !s.success() {
-            failed.push(format!("{method}: {:?} after {} steps", s.termination, s.steps));
+        let clear = s.records.iter().filter_map(|r| r.clearance_surface).fold(f64::INFINITY, f64::min);
+        // Reached the target, went around (the straight line is 40 steps), never touched.
+        if !(s.success() && s.steps > 40 && clear > 0.0) {
+            failed.push(format!(
+                "{method}, obstacle y {oy}, target y {ty}: {:?} after {} steps, clearance {clear}",
+                s.termination, s.steps
+            ));
         }
     }
-    assert!(failed.is_empty(), "{failed:?}");
+    failed
 }
 
-/// Issue 5, item 7, for a learned planner with the map: the shipped `trinav-avoid` policy
-/// (beyond the paper) passes the four single-obstacle worlds of
-/// `crates/planners/tests/avoid.rs`, flown as that test flies the classical planners
-/// (kinematic, noise off): it reaches the target, goes around (more than the 40 steps of
-/// the straight line) and never touches the cylinder.
+/// Issue 5, item 7, for the learned planners with the map: the shipped `paper-standard`
+/// policy, alone and in S-shape (`ppo-enhanced`), and `ppo-avoid` (beyond the paper) pass
+/// the four single-obstacle worlds that MPC, DWA, APF and the oracle pass.
 #[test]
-fn the_avoid_policy_passes_the_single_obstacle_worlds() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/single-obstacle.toml");
-    let base = std::fs::read_to_string(path).unwrap();
-    let registry = Registry::new(policies());
-    for (oy, ty) in [(0.0, 0.0), (0.05, 0.0), (-0.1, 0.0), (0.0, 0.3)] {
-        let text = base
-            .replace("x = 1.0, y = 0.0, radius", &format!("x = 1.0, y = {oy}, radius"))
-            .replace("targets = [{ x = 2.0, y = 0.0 }]", &format!("targets = [{{ x = 2.0, y = {ty} }}]"));
-        let sc = trinav_sim::Scenario::from_toml_str(&text).unwrap();
-        assert_eq!(sc.obstacles.len(), 1);
-        let mut planner = registry.make("ppo-avoid", &sc).unwrap();
-        let opts = SimOptions { sensor_noise: false, ..SimOptions::default() };
-        let mut sim = Sim::new(&sc, 0, &opts).unwrap();
-        let s = run_episode(&mut sim, planner.as_mut()).unwrap();
-        let clear = s.records.iter().filter_map(|r| r.clearance_surface).fold(f64::INFINITY, f64::min);
-        assert!(s.success(), "obstacle y {oy}, target y {ty}: {:?} after {} steps", s.termination, s.steps);
-        assert!(
-            s.steps > 40 && clear > 0.0,
-            "obstacle y {oy}, target y {ty}: {} steps, clearance {clear}",
-            s.steps
-        );
+fn the_map_policies_pass_the_single_obstacle_worlds() {
+    for method in ["ppo-standard", "ppo-enhanced", "ppo-avoid"] {
+        let failed = single_obstacle_failures(method);
+        assert!(failed.is_empty(), "{failed:?}");
     }
-    // The world really is in the way: the shipped paper-standard policy hits it.
-    let sc = trinav_sim::Scenario::from_toml_str(&base).unwrap();
-    let mut planner = registry.make("ppo-standard", &sc).unwrap();
-    let mut sim = Sim::new(&sc, 0, &SimOptions { sensor_noise: false, ..SimOptions::default() }).unwrap();
-    assert_eq!(
-        run_episode(&mut sim, planner.as_mut()).unwrap().termination,
-        trinav_sim::Termination::Collision
-    );
+}
+
+/// The no-map policies FAIL the single-obstacle check (docs/training.md, "Why the learned
+/// policies hit the single obstacle": SPEC 8's no-map state holds two readings of each beam
+/// and an unsigned bearing, so once turned away a policy cannot tell which way the target
+/// lies), so the test is ignored; run it with
+/// `cargo test -p trinav-eval --test shipped_policies -- --ignored` to check a new policy.
+#[test]
+#[ignore = "known failure: the shipped no-map policies collide (issue 5, docs/training.md)"]
+fn the_nomap_policies_pass_the_single_obstacle_worlds() {
+    let failed: Vec<String> =
+        ["ppo-nomap", "ppo-nomap-sshape"].into_iter().flat_map(single_obstacle_failures).collect();
+    assert!(failed.is_empty(), "{failed:?}");
 }

@@ -25,11 +25,12 @@
 //! - terminal reward R_bar = 50 (the paper does not state it; SPEC's default is 10): with
 //!   10, a collision costs about as much as ten steps of shaping penalty while detouring,
 //!   and at 300k steps the policy reached 33 % on 20 x 20 high against 65 % with 50;
-//! - map presets: grid coverage 4 x 4 m (one of the paper's ablation values) instead of its
-//!   default 2 x 2 m, with n = 128 and sigma = 16 cells kept (so 32 cells/m and a 0.5 m
-//!   spread). A 2 m grid shows nothing beyond 1 m, which at 0.5 m/s and a 0.5 m turning
-//!   radius is too late to turn: 1M steps, seed 1, 96 episodes per cell, coverage 2 m gave
-//!   6 % (5 x 5 high) / 44 % (20 x 20 high), coverage 4 m gave 30 % / 68 %.
+//! - map presets: the paper's grid (SPEC 7 defaults: 2 x 2 m, 128 cells, sigma 16 cells).
+//!   Sessions 1-3 used 4 x 4 m, chosen on one seed (2 m gave 6 % / 44 % on 5 x 5 / 20 x 20
+//!   high, 4 m 30 % / 68 %). Four seeds each later showed the two tied on validation (best
+//!   seed 65.6 at 2 m, 66.3 at 4 m), and only the 2 m grid lets a paper-state policy avoid
+//!   a cylinder just before the target: with 4 m (sigma 0.5 m) the target mark's min rule
+//!   erases every obstacle within 1.5 m (3 sigma) of it. `trinav-avoid` keeps 4 x 4 m.
 
 use crate::config::{NavEnvConfig, WorldDistribution};
 use crate::reward::RewardConfig;
@@ -67,8 +68,12 @@ pub const PRESET_NAMES: [&str; 5] =
 /// Width of `trinav-avoid`'s target mark (cells): 0.125 m at 32 cells/m, cut at 0.375 m.
 pub const AVOID_TARGET_SIGMA_CELLS: f64 = 4.0;
 
-/// Grid coverage of the map presets (m): the paper's ablation value 4, not its default 2.
-pub const MAP_COVERAGE_M: f64 = 4.0;
+/// Grid coverage of the paper's map presets (m): the paper's (and SPEC 7's) default.
+pub const MAP_COVERAGE_M: f64 = 2.0;
+
+/// Grid coverage of `trinav-avoid` (m): one of the paper's ablation values, the grid its
+/// recipe was measured with (docs/training.md).
+pub const AVOID_COVERAGE_M: f64 = 4.0;
 
 /// The long budget used for the shipped policies.
 pub const LONG_STEPS: u64 = 1_000_000;
@@ -85,7 +90,7 @@ pub fn preset(name: &str) -> Option<Preset> {
         ..NavEnvConfig::default()
     };
     let sshape = Some(SShapeConfig::default());
-    // Map presets: 4 x 4 m coverage (see the module documentation).
+    // Map presets: the paper's 2 x 2 m coverage (see the module documentation).
     let grid = GridConfig { coverage_m: MAP_COVERAGE_M, ..GridConfig::default() };
     // (method, map, S-shape in training, S-shape at execution). Where S-shape is applied was
     // decided by measurement per variant (docs/training.md): with the map, training with it
@@ -102,11 +107,12 @@ pub fn preset(name: &str) -> Option<Preset> {
     let name = PRESET_NAMES.iter().find(|n| **n == name).copied()?;
     let mut env = NavEnvConfig { use_map, sshape: s_train, grid, ..base };
     if name == "trinav-avoid" {
-        // The paper-standard environment with the four changes that let a map policy avoid
+        // The paper-standard environment on a 4 x 4 m grid with the four changes that let a map policy avoid
         // an obstacle just before the target (docs/training.md, "Why the learned policies
         // hit the single obstacle"): a narrow target mark (the min rule no longer erases
         // obstacles near the target), a signed bearing, the current ranges after the map
         // (74 inputs) and the obstacle-on-the-line curriculum.
+        env.grid.coverage_m = AVOID_COVERAGE_M;
         env.grid.target_sigma_cells = Some(AVOID_TARGET_SIGMA_CELLS);
         env.signed_bearing = true;
         env.map_with_ranges = true;
@@ -138,6 +144,7 @@ mod tests {
         let std = preset("paper-standard").unwrap();
         let enh = preset("paper-enhanced").unwrap();
         let nomap_s = preset("paper-nomap-sshape").unwrap();
+        assert_eq!(std.env.grid, GridConfig::default(), "the paper presets use SPEC 7's grid");
         assert_eq!(std.env.grid.coverage_m, MAP_COVERAGE_M);
         assert_eq!(std.env.grid.n, 128);
         // The enhanced variant trains exactly as the standard one and adds S-shape in flight.
@@ -146,8 +153,11 @@ mod tests {
         // Without the map, S-shape is used in training and in flight.
         assert!(nomap_s.env.sshape.is_some() && nomap_s.execution_sshape.is_some());
         assert!(!nomap_s.env.use_map);
-        // trinav-avoid is paper-standard with exactly the four documented changes.
+        // trinav-avoid is paper-standard on a 4 x 4 m grid with exactly the four documented
+        // changes.
         let mut avoid = preset("trinav-avoid").unwrap().env;
+        assert_eq!(avoid.grid.coverage_m, AVOID_COVERAGE_M);
+        avoid.grid.coverage_m = MAP_COVERAGE_M;
         assert_eq!(avoid.grid.target_sigma_cells.take(), Some(AVOID_TARGET_SIGMA_CELLS));
         assert!(avoid.signed_bearing && avoid.map_with_ranges);
         assert!(avoid.randomization.blocker.take().is_some());

@@ -309,9 +309,13 @@ fn the_beyond_paper_configs_parse_and_differ_from_their_presets_as_documented() 
         assert!(undone.signed_bearing);
         undone.signed_bearing = false;
         assert_eq!(undone.randomization.blocker.take(), Some(trinav_nav::Blocker::default()));
+        // (The no-map file's [grid] is unused; it equals the preset's.)
         if cfg.use_map {
             assert_eq!(undone.grid.target_combine, trinav_grid::TargetCombine::None);
             undone.grid.target_combine = trinav_grid::TargetCombine::Min;
+            // Measured on the 4 x 4 m grid the map presets used until session 4.
+            assert_eq!(undone.grid.coverage_m, trinav_nav::presets::AVOID_COVERAGE_M);
+            undone.grid.coverage_m = trinav_nav::presets::MAP_COVERAGE_M;
         }
         assert_eq!(undone, preset(base).unwrap().env, "{file}");
     }

@@ -21,9 +21,8 @@ pub struct Variant {
     /// The row's parameter as the paper prints it.
     pub param_label: &'static str,
     /// The row whose configuration is the shipped `paper-standard` preset's (evaluated with
-    /// the shipped policy). This is the paper's default row in every table except grid
-    /// coverage, where the preset uses 4 x 4 m (docs/training.md) and the paper's 2 x 2 m
-    /// row is trained as a variant.
+    /// the shipped policy): the paper's default row in every table (the preset uses the
+    /// paper's grid).
     pub is_default: bool,
     /// The environment the variant trains in.
     pub env: NavEnvConfig,
@@ -285,8 +284,8 @@ mod tests {
         ids.sort();
         ids.dedup();
         assert_eq!(ids.len(), 14);
-        // Coverage: the shipped preset's 4 m is the default row; the paper's 2 m is trained.
-        assert!(ids.iter().any(|i| i == "coverage-2") && !ids.iter().any(|i| i == "coverage-4"));
+        // Coverage: the shipped preset's 2 m (the paper's) is the default row; 1 and 4 m are trained.
+        assert!(ids.iter().any(|i| i == "coverage-4") && !ids.iter().any(|i| i == "coverage-2"));
         let cov_default = v
             .iter()
             .find(|x| x.table == paper::COVERAGE_ABLATION.info.label && x.is_default)

@@ -483,9 +483,8 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
              (`paper-standard` preset, no S-shape), {} instances per row. Each variant changes one \
              field of the preset's `NavEnvConfig` and is trained with seed {} for {} environment \
              steps ({}); the row whose configuration is the preset's uses the shipped `paper-standard` \
-             policy. That is the paper's default row everywhere except grid coverage: the preset \
-             covers 4 x 4 m (docs/training.md), so the paper's 2 x 2 m row is a trained variant and \
-             the other grid ablations vary around a 4 x 4 m grid. {} of {} checkpoints \
+             policy, which is the paper's default row in every table (the preset uses the paper's \
+             2 x 2 m grid). {} of {} checkpoints \
              (14 variants, the default, and the retrained default when budgets differ) are \
              available in this run.\n",
             abl_insts.len(),
