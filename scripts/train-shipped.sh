@@ -14,16 +14,20 @@ bin=${2:-target/release/trinav}
 seeds=(1 2 3 4)
 presets=(paper-standard paper-enhanced paper-nomap paper-nomap-sshape)
 mkdir -p "$out"
-for p in "${presets[@]}"; do
-  for s in "${seeds[@]}"; do
+# train PRESET SEED...: 1M steps per seed into $out/PRESET-sSEED, two trainings at a time
+# (one per core); a seed whose best checkpoint exists is not trained again.
+train() {
+  local p=$1 s
+  shift
+  for s in "$@"; do
     if [ ! -f "$out/$p-s$s/checkpoints/best/model.json" ]; then
       RAYON_NUM_THREADS=1 "$bin" train --preset "$p" --seed "$s" --steps 1000000 \
         --out "$out/$p-s$s" --no-progress &
     fi
-    # Two trainings at a time (one per core).
     while [ "$(jobs -rp | wc -l)" -ge 2 ]; do sleep 1; done
   done
-done
+}
+for p in "${presets[@]}"; do train "$p" "${seeds[@]}"; done
 wait
 for p in "${presets[@]}"; do
   # The S-shape presets fly with the S-shape wrapper, as `ppo-<variant>` does.
@@ -50,13 +54,7 @@ done
 # the best there ships; if none passes all eight, those with the most gate successes do.
 p=trinav-avoid
 avoid_seeds=(1 2 3 4 5 6)
-for s in "${avoid_seeds[@]}"; do
-  if [ ! -f "$out/$p-s$s/checkpoints/best/model.json" ]; then
-    RAYON_NUM_THREADS=1 "$bin" train --preset "$p" --seed "$s" --steps 1000000 \
-      --out "$out/$p-s$s" --no-progress &
-  fi
-  while [ "$(jobs -rp | wc -l)" -ge 2 ]; do sleep 1; done
-done
+train "$p" "${avoid_seeds[@]}"
 wait
 methods=""
 for s in "${avoid_seeds[@]}"; do methods+="${methods:+,}policy:$out/$p-s$s/checkpoints/best"; done
