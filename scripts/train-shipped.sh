@@ -58,8 +58,7 @@ train "$p" "${avoid_seeds[@]}"
 wait
 methods=""
 for s in "${avoid_seeds[@]}"; do methods+="${methods:+,}policy:$out/$p-s$s/checkpoints/best"; done
-gate=$(ls scenarios/avoid-gate/*.toml | paste -sd, -)
-"$bin" eval --scenarios "$gate" --noise off --methods "$methods" --out "$out/gate-$p" --quiet > /dev/null
+"$bin" eval --scenarios scenarios/avoid-gate --noise off --methods "$methods" --out "$out/gate-$p" --quiet > /dev/null
 # Gate successes per candidate (summary.csv: method in column 1, successes in column 5).
 awk -F, 'NR > 1 { g[$1] += $5 } END { for (m in g) print g[m], m }' "$out/gate-$p/summary.csv" \
   | sort -k1,1nr -k2,2 > "$out/gate-$p/ranking.txt"

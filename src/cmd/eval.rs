@@ -33,9 +33,15 @@ pub struct Args {
     /// First layout seed.
     #[arg(long, default_value_t = 0)]
     pub first_layout: u64,
-    /// Scenario files (TOML, docs/scenario-format.md), comma-separated, instead of the
-    /// suite: every method flies every target of every file, `--repeats` times.
-    #[arg(long, value_delimiter = ',', conflicts_with_all = ["sizes", "levels", "layouts", "first_layout"])]
+    /// Scenario files (TOML, docs/scenario-format.md) or directories of them (every
+    /// `*.toml` inside, sorted), comma- or space-separated, instead of the suite: every
+    /// method flies every target of every file, `--repeats` times.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        num_args = 1..,
+        conflicts_with_all = ["sizes", "levels", "layouts", "first_layout"]
+    )]
     pub scenarios: Vec<PathBuf>,
     /// With --scenarios: runs of each (file, target), each with its own simulator seed
     /// (sensor noise, dropouts, pose noise); with --noise off repeats are identical.
@@ -105,12 +111,29 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// Loads and validates scenario files, keyed by their path as given. A path that appears
+/// Loads and validates scenario files (a directory stands for the `*.toml` files in it),
+/// keyed by their path as given. A path that appears
 /// twice, or that cannot be written in a CSV field (a comma, quote or line break), is
 /// refused, as is any file with an error (which names the field).
 fn load_scenarios(paths: &[PathBuf]) -> Result<Files> {
-    let mut files = Files::new();
+    let mut expanded = Vec::new();
     for p in paths {
+        if p.is_dir() {
+            let mut inside: Vec<PathBuf> = std::fs::read_dir(p)
+                .with_context(|| format!("--scenarios: reading {}", p.display()))?
+                .map(|e| e.map(|e| e.path()))
+                .collect::<std::io::Result<_>>()
+                .with_context(|| format!("--scenarios: reading {}", p.display()))?;
+            inside.retain(|f| f.is_file() && f.extension().is_some_and(|x| x == "toml"));
+            inside.sort();
+            anyhow::ensure!(!inside.is_empty(), "--scenarios: {} holds no .toml file", p.display());
+            expanded.extend(inside);
+        } else {
+            expanded.push(p.clone());
+        }
+    }
+    let mut files = Files::new();
+    for p in &expanded {
         let key = p.to_str().with_context(|| format!("--scenarios: {} is not valid UTF-8", p.display()))?;
         anyhow::ensure!(
             !key.contains([',', '"', '\n', '\r']),
@@ -153,4 +176,33 @@ pub fn run_spec(
     let md = to_markdown(&cells, None);
     trinav_eval::io::write_atomic(&out.join("summary.md"), md.as_bytes())?;
     Ok(md)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn repo(p: &str) -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(p)
+    }
+
+    #[test]
+    fn a_directory_stands_for_its_toml_files_in_order() {
+        let files = load_scenarios(&[repo("scenarios/avoid-gate")]).unwrap();
+        let names: Vec<&str> = files.keys().map(|k| k.rsplit('/').next().unwrap()).collect();
+        assert_eq!(names, (1..=8).map(|i| format!("gate-{i}.toml")).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn bad_scenario_lists_are_refused_by_name() {
+        let one = repo("scenarios/single-obstacle.toml");
+        let e = load_scenarios(&[one.clone(), one]).unwrap_err().to_string();
+        assert!(e.contains("given twice"), "{e}");
+        let e = load_scenarios(&[repo("docs")]).unwrap_err().to_string();
+        assert!(e.contains("holds no .toml file"), "{e}");
+        let e = load_scenarios(&[PathBuf::from("a,b.toml")]).unwrap_err().to_string();
+        assert!(e.contains("comma"), "{e}");
+        let e = format!("{:#}", load_scenarios(&[repo("no-such.toml")]).unwrap_err());
+        assert!(e.contains("--scenarios") && e.contains("no-such.toml"), "{e}");
+    }
 }
