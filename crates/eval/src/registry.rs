@@ -10,6 +10,7 @@
 //! | `policy:DIR` | any checkpoint directory; append `+sshape` to wrap it in S-shape sensing |
 //! | `mpc:FILE.toml` (likewise `dwa`, `apf`, `oracle`, `goal`) | the planner with its config read from a TOML file (fields of its `*Config`; unknown or out-of-range fields are errors) |
 //! | `mpc+sshape`, `dwa:FILE.toml+sshape`, ... | a classical planner wrapped in S-shape sensing |
+//! | `NAME+fence` (any of the above, e.g. `ppo-standard+fence`, `policy:DIR+sshape+fence`) | wrapped in the geofence, which keeps it inside the scenario's workspace (beyond the paper; `GeofenceConfig` defaults) |
 
 use crate::runner::PlannerFactory;
 use anyhow::{bail, Context, Result};
@@ -20,7 +21,8 @@ use trinav_core::{GoalPlanner, GoalPlannerConfig, Planner};
 use trinav_nav::presets::preset;
 use trinav_nav::LearnedPlanner;
 use trinav_planners::{
-    Apf, ApfConfig, Dwa, DwaConfig, Mpc, MpcConfig, Oracle, OracleConfig, SShape, SShapeConfig,
+    Apf, ApfConfig, Dwa, DwaConfig, Geofence, GeofenceConfig, Mpc, MpcConfig, Oracle, OracleConfig, Rect,
+    SShape, SShapeConfig,
 };
 use trinav_ppo::Policy;
 use trinav_sim::Scenario;
@@ -156,6 +158,16 @@ fn classical(name: &str, file: Option<&str>) -> Result<Option<Box<dyn Planner>>>
 
 impl PlannerFactory for Registry {
     fn make(&self, method: &str, scenario: &Scenario) -> Result<Box<dyn Planner>> {
+        // `NAME+fence`: any method, kept inside the workspace (outermost wrapper).
+        if let Some(base) = method.strip_suffix("+fence") {
+            let inner = self.make(base, scenario)?;
+            let w = &scenario.workspace;
+            let ws = Rect { x_min: w.x_min, x_max: w.x_max, y_min: w.y_min, y_max: w.y_max };
+            return Ok(Box::new(
+                Geofence::new(GeofenceConfig::default(), ws, inner)
+                    .with_context(|| format!("method `{method}`"))?,
+            ));
+        }
         // `NAME+sshape`: any classical planner wrapped in S-shape sensing (SPEC 8 defaults);
         // `NAME:FILE.toml`: its config from a file.
         if !method.starts_with("policy:") {
@@ -237,6 +249,17 @@ mod tests {
         let wide = file("dwa-wide.toml", "obstacle_radius_m = 0.6\nw_clearance = 4.0\n");
         assert_eq!(commands(&format!("dwa:{same}")), commands("dwa"));
         assert_ne!(commands(&format!("dwa:{wide}")), commands("dwa"));
+    }
+
+    #[test]
+    fn fence_wraps_any_method_outermost() {
+        let r = Registry::new(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../policies"));
+        let sc = world();
+        assert_eq!(r.make("mpc+fence", &sc).unwrap().name(), "mpc+fence");
+        assert_eq!(r.make("dwa+sshape+fence", &sc).unwrap().name(), "dwa+sshape+fence");
+        let learned = r.make("ppo-standard", &sc).unwrap().name();
+        assert_eq!(r.make("ppo-standard+fence", &sc).unwrap().name(), format!("{learned}+fence"));
+        assert!(r.make("bogus+fence", &sc).is_err());
     }
 
     #[test]

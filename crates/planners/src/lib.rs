@@ -10,6 +10,7 @@
 //! - [`Apf`] — Artificial Potential Field with a heading controller.
 //! - [`Oracle`] — sees every obstacle's true shape and motion (an upper bound).
 //! - [`SShape`] — the paper's S-shape active-sensing wrapper around any planner.
+//! - [`Geofence`] — keeps any planner inside the workspace (beyond the paper).
 //!
 //! Only [`Oracle`] reads [`trinav_core::PlannerInput::oracle`]. See `docs/planners.md` for
 //! each planner's model, cost and parameters.
@@ -17,6 +18,7 @@
 
 pub mod apf;
 pub mod dwa;
+pub mod geofence;
 pub mod hit_memory;
 pub mod mpc;
 pub mod oracle;
@@ -25,6 +27,7 @@ mod unicycle;
 
 pub use apf::{Apf, ApfConfig};
 pub use dwa::{Dwa, DwaConfig};
+pub use geofence::{Geofence, GeofenceConfig, Rect};
 pub use hit_memory::{HitMemory, HitMemoryConfig, HitPoint};
 pub use mpc::{Mpc, MpcConfig, MpcStats};
 pub use oracle::{Oracle, OracleConfig};
