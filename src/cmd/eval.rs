@@ -13,7 +13,8 @@ use trinav_sim::{DynamicsKind, Level, Scenario};
 pub struct Args {
     /// Methods, comma-separated (built-in: ppo-nomap, ppo-nomap-sshape, ppo-standard,
     /// ppo-enhanced, ppo-avoid, mpc, dwa, apf, oracle, goal; or policy:DIR[+sshape]; a classical
-    /// planner takes a TOML config as NAME:FILE.toml and S-shape as NAME+sshape).
+    /// planner takes a TOML config as NAME:FILE.toml and S-shape as NAME+sshape; any method
+    /// is kept inside the workspace as NAME+fence).
     #[arg(
         long,
         value_delimiter = ',',

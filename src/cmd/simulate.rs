@@ -26,7 +26,8 @@ pub struct Args {
     pub target: usize,
     /// Planner: goal, mpc, dwa, apf, oracle, ppo-standard, ppo-enhanced, ppo-nomap,
     /// ppo-nomap-sshape, ppo-avoid, or policy:DIR[+sshape]; a classical planner takes a TOML config
-    /// as NAME:FILE.toml (e.g. dwa:my-dwa.toml) and S-shape as NAME+sshape.
+    /// as NAME:FILE.toml (e.g. dwa:my-dwa.toml) and S-shape as NAME+sshape; any of them
+    /// stays inside the workspace as NAME+fence (docs/planners.md).
     #[arg(long, default_value = "goal")]
     pub planner: String,
     /// Sensor noise (range noise, dropouts, pose noise from the scenario): on or off.
