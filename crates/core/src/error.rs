@@ -43,6 +43,14 @@ pub fn check_positive(field: &str, value: f64) -> Result<(), ConfigError> {
     Ok(())
 }
 
+/// Checks that `value` is finite and inside `(0, hi]`; the error names `field` and the range.
+pub fn check_positive_at_most(field: &str, value: f64, hi: f64) -> Result<(), ConfigError> {
+    if !value.is_finite() || value <= 0.0 || value > hi {
+        return Err(ConfigError::new(field, format!("{value} is outside the allowed range (0, {hi}]")));
+    }
+    Ok(())
+}
+
 /// Checks that `value` is finite (any sign).
 pub fn check_finite(field: &str, value: f64) -> Result<(), ConfigError> {
     if !value.is_finite() {

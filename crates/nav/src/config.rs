@@ -3,7 +3,7 @@
 use crate::reward::RewardConfig;
 use crate::state::DistanceScale;
 use serde::{Deserialize, Serialize};
-use trinav_core::error::{check_range, ConfigError};
+use trinav_core::error::{check_positive_at_most, check_range, ConfigError};
 use trinav_grid::GridConfig;
 use trinav_planners::SShapeConfig;
 use trinav_sim::{DynamicsKind, Level, SuiteSize};
@@ -79,12 +79,7 @@ impl Blocker {
         check_range("randomization.blocker.along", self.along.1, self.along.0, 1.0)?;
         check_range("randomization.blocker.min_from_start_m", self.min_from_start_m, 0.0, 10.0)?;
         check_range("randomization.blocker.lateral_m", self.lateral_m, 0.0, 2.0)?;
-        if !(self.radius > 0.0 && self.radius <= 2.0) {
-            return Err(ConfigError::new(
-                "randomization.blocker.radius",
-                format!("must be in (0, 2], got {}", self.radius),
-            ));
-        }
+        check_positive_at_most("randomization.blocker.radius", self.radius, 2.0)?;
         Ok(())
     }
 }

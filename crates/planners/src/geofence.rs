@@ -11,7 +11,10 @@
 
 use crate::unicycle::{UnicycleState, YawLag};
 use serde::{Deserialize, Serialize};
-use trinav_core::{error::check_range, ConfigError, Planner, PlannerInput};
+use trinav_core::{
+    error::{check_positive_at_most, check_range},
+    ConfigError, GoalPlanner, GoalPlannerConfig, Planner, PlannerInput,
+};
 
 /// Configuration of [`Geofence`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -48,18 +51,8 @@ impl GeofenceConfig {
         check_range("geofence.margin_m", self.margin_m, 0.0, 5.0)?;
         check_range("geofence.lookahead_s", self.lookahead_s, 0.1, 10.0)?;
         check_range("geofence.yaw_lag_s", self.yaw_lag_s, 0.0, 2.0)?;
-        if !(self.capture_m > 0.0 && self.capture_m <= 5.0) {
-            return Err(ConfigError::new(
-                "geofence.capture_m",
-                format!("{} is out of range (allowed: (0, 5])", self.capture_m),
-            ));
-        }
-        if !(self.gain > 0.0 && self.gain <= 20.0) {
-            return Err(ConfigError::new(
-                "geofence.gain",
-                format!("{} is out of range (allowed: (0, 20])", self.gain),
-            ));
-        }
+        check_positive_at_most("geofence.capture_m", self.capture_m, 5.0)?;
+        check_positive_at_most("geofence.gain", self.gain, 20.0)?;
         Ok(())
     }
 }
@@ -91,6 +84,8 @@ pub struct Geofence<P: Planner> {
     area: Rect,
     inner: P,
     workspace: Rect,
+    /// The "toward the target" command (gain x bearing error, clipped).
+    toward: GoalPlanner,
     overrides: usize,
     last_was_override: bool,
     /// The last command sent, taken as the current yaw rate of the prediction.
@@ -123,7 +118,17 @@ impl<P: Planner> Geofence<P> {
             y_min: workspace.y_min + m,
             y_max: workspace.y_max - m,
         };
-        Ok(Self { cfg, area, inner, workspace, overrides: 0, last_was_override: false, last_command: 0.0 })
+        let toward = GoalPlanner::new(GoalPlannerConfig { gain: cfg.gain })?;
+        Ok(Self {
+            cfg,
+            area,
+            inner,
+            workspace,
+            toward,
+            overrides: 0,
+            last_was_override: false,
+            last_command: 0.0,
+        })
     }
 
     /// The wrapped planner.
@@ -141,18 +146,24 @@ impl<P: Planner> Geofence<P> {
         self.overrides
     }
 
+    /// The prediction model: the current state (yaw rate taken as the last command's),
+    /// the yaw lag, and the number of look-ahead steps.
+    fn model(&self, input: &PlannerInput<'_>) -> (UnicycleState, YawLag, usize) {
+        let p = input.pose;
+        let s = UnicycleState { x: p.x, y: p.y, yaw: p.yaw, r: self.last_command };
+        let steps = (self.cfg.lookahead_s / input.dt).ceil().max(1.0) as usize;
+        (s, YawLag::new(self.cfg.yaw_lag_s, input.dt), steps)
+    }
+
     /// How far inside the fenced area the vehicle can stay if it flies command `first`
     /// for one step and then turns at full rate (left or right, whichever keeps deeper)
-    /// for the look-ahead: the minimum depth along the better of the two predictions
-    /// (unicycle with the yaw lag, starting from the last command's rate). Negative means
-    /// that after `first` no full turn keeps it inside.
+    /// for the look-ahead: the minimum depth along the better of the two predictions.
+    /// Negative means that after `first` no full turn keeps it inside.
     fn escape_depth(&self, input: &PlannerInput<'_>, first: f64) -> f64 {
-        let steps = (self.cfg.lookahead_s / input.dt).ceil().max(1.0) as usize;
-        let lag = YawLag::new(self.cfg.yaw_lag_s, input.dt);
-        let p = input.pose;
-        let mut s0 = UnicycleState { x: p.x, y: p.y, yaw: p.yaw, r: self.last_command };
+        let (mut s0, lag, steps) = self.model(input);
+        let start = self.area.depth(s0.x, s0.y);
         s0.step(first, input.speed, input.dt, lag);
-        let start = self.area.depth(p.x, p.y).min(self.area.depth(s0.x, s0.y));
+        let start = start.min(self.area.depth(s0.x, s0.y));
         [input.r_max, input.r_min]
             .iter()
             .map(|&c| {
@@ -166,16 +177,11 @@ impl<P: Planner> Geofence<P> {
             })
             .fold(f64::NEG_INFINITY, f64::max)
     }
-}
 
-impl<P: Planner> Geofence<P> {
     /// Whether holding `r` reaches the target's capture disc within the look-ahead while
     /// still inside the workspace itself.
     fn reaches_target(&self, input: &PlannerInput<'_>, r: f64) -> bool {
-        let steps = (self.cfg.lookahead_s / input.dt).ceil().max(1.0) as usize;
-        let lag = YawLag::new(self.cfg.yaw_lag_s, input.dt);
-        let p = input.pose;
-        let mut s = UnicycleState { x: p.x, y: p.y, yaw: p.yaw, r: self.last_command };
+        let (mut s, lag, steps) = self.model(input);
         for _ in 0..steps {
             s.step(r, input.speed, input.dt, lag);
             if self.workspace.depth(s.x, s.y) < 0.0 {
@@ -203,25 +209,24 @@ impl<P: Planner> Planner for Geofence<P> {
 
     fn plan(&mut self, input: &PlannerInput<'_>) -> f64 {
         let r = self.inner.plan(input);
+        // A non-finite inner command is passed on as it is: the simulator (or the flight
+        // link) refuses it with an error naming the planner, instead of the fence hiding it.
         let out = if !r.is_finite() || self.escape_depth(input, r) >= 0.0 || self.reaches_target(input, r) {
             self.last_was_override = false;
             r
         } else {
             // The inner command would leave no way to stay inside: the first of "toward
             // the target", "full left", "full right" that does, else the deepest.
-            let p = input.pose;
-            let e = trinav_core::wrap_angle((input.target.y - p.y).atan2(input.target.x - p.x) - p.yaw);
-            let toward = (self.cfg.gain * e).clamp(input.r_min, input.r_max);
-            let scored: Vec<(f64, f64)> = [toward, input.r_max, input.r_min]
+            let scored =
+                [self.toward.plan(input), input.r_max, input.r_min].map(|c| (c, self.escape_depth(input, c)));
+            let pick = scored
                 .iter()
-                .map(|&c| (c, self.escape_depth(input, c)))
-                .collect();
-            let pick = scored.iter().find(|(_, d)| *d >= 0.0).copied().unwrap_or_else(|| {
-                scored.iter().copied().fold((toward, f64::NEG_INFINITY), |b, x| if x.1 > b.1 { x } else { b })
-            });
+                .find(|(_, d)| *d >= 0.0)
+                .or_else(|| scored.iter().min_by(|a, b| b.1.total_cmp(&a.1))) // deepest; ties: the first
+                .map_or(scored[0].0, |(c, _)| *c);
             self.overrides += 1;
             self.last_was_override = true;
-            pick.0
+            pick
         };
         self.last_command = out;
         out
