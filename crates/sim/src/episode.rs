@@ -259,18 +259,10 @@ pub fn run_episode_with(
 }
 
 /// Notes, for every beam that returned at this step, which obstacle the return came
-/// from: the first obstacle along the beam from the true pose (noise changes the distance
-/// read, not which surface it came from; a dropout returns nothing).
+/// from ([`Sim::range_sources`]: the first obstacle along the beam from the true pose).
 fn mark_seen(sim: &Sim, first_seen: &mut [Option<usize>]) {
-    let pose = sim.pose();
-    for (beam, reading) in sim.beams().iter().zip(sim.ranges()) {
-        if reading.is_none() {
-            continue;
-        }
-        let (o, d) = crate::sensor::RangeSensor::beam_ray(&pose, beam);
-        if let Some((i, _)) = sim.world().cast_hit(o, d, sim.max_range()) {
-            first_seen[i].get_or_insert(sim.step_index());
-        }
+    for &i in sim.range_sources().iter().flatten() {
+        first_seen[i].get_or_insert(sim.step_index());
     }
 }
 

@@ -106,40 +106,41 @@ impl RangeSensor {
         (pose.body_to_world(Vec2::new(beam.mount_x, beam.mount_y)), Vec2::from_angle(pose.yaw + beam.angle))
     }
 
-    /// Exact (noise-free) reading of one beam from the true pose.
-    pub fn exact(world: &dyn RayCaster, pose: &Pose2, beam: &Beam, max_range: f64) -> RangeReading {
-        let (o, d) = Self::beam_ray(pose, beam);
-        world.cast(o, d, max_range)
-    }
-
-    /// Reads every beam from the true `pose` into `out` (cleared first). When noisy, draws
-    /// exactly two random numbers per beam whether or not it hits, so the noise stream
-    /// stays aligned across worlds.
+    /// Reads every beam from the true `pose` into `out` (cleared first), and into `sources`
+    /// (cleared first) the index of the obstacle each returned reading came from (`None`
+    /// where the reading is no return, dropouts included; noise changes the distance, not
+    /// the surface). When noisy, draws exactly two random numbers per beam whether or not
+    /// it hits, so the noise stream stays aligned across worlds.
     pub fn read(
         &self,
         world: &dyn RayCaster,
         pose: &Pose2,
         rng: &mut ChaCha8Rng,
         out: &mut Vec<RangeReading>,
+        sources: &mut Vec<Option<usize>>,
     ) {
         out.clear();
+        sources.clear();
         let c = self.cfg.max_range;
         for beam in &self.cfg.beams {
-            let exact = Self::exact(world, pose, beam, c);
-            if !self.noisy {
-                out.push(exact);
-                continue;
-            }
-            let n: f64 = StandardNormal.sample(rng);
-            let drop = rng.random::<f64>() < self.cfg.dropout_prob;
-            out.push(match exact {
-                _ if drop => None,
-                None => None,
-                Some(d) => {
-                    let d = (d + self.cfg.range_noise_std * n).max(0.0);
-                    (d <= c).then_some(d)
+            let (o, d) = Self::beam_ray(pose, beam);
+            let hit = world.cast_hit(o, d, c);
+            let reading = if !self.noisy {
+                hit.map(|(_, t)| t)
+            } else {
+                let n: f64 = StandardNormal.sample(rng);
+                let drop = rng.random::<f64>() < self.cfg.dropout_prob;
+                match hit {
+                    _ if drop => None,
+                    None => None,
+                    Some((_, t)) => {
+                        let t = (t + self.cfg.range_noise_std * n).max(0.0);
+                        (t <= c).then_some(t)
+                    }
                 }
-            });
+            };
+            out.push(reading);
+            sources.push(reading.and(hit.map(|(i, _)| i)));
         }
     }
 

@@ -119,6 +119,8 @@ pub struct Sim {
     energy: f64,
     termination: Option<Termination>,
     ranges: Vec<RangeReading>,
+    /// Obstacle index each returned reading came from, in beam order.
+    sources: Vec<Option<usize>>,
     est_pose: Pose2,
 }
 
@@ -173,6 +175,7 @@ impl Sim {
             energy: 0.0,
             termination: None,
             ranges: Vec::with_capacity(scenario.sensors.beams.len()),
+            sources: Vec::with_capacity(scenario.sensors.beams.len()),
             est_pose: scenario.start.pose(),
         };
         sim.reset(opts.seed);
@@ -211,7 +214,7 @@ impl Sim {
 
     fn sense(&mut self) {
         let pose = self.dynamics.state().pose();
-        self.sensor.read(&self.world, &pose, &mut self.rng, &mut self.ranges);
+        self.sensor.read(&self.world, &pose, &mut self.rng, &mut self.ranges, &mut self.sources);
         self.est_pose = self.sensor.estimate_pose(&pose, &mut self.rng);
     }
 
@@ -243,6 +246,12 @@ impl Sim {
     /// Readings at the current time, in beam order.
     pub fn ranges(&self) -> &[RangeReading] {
         &self.ranges
+    }
+
+    /// For each reading of [`Sim::ranges`], the index (scenario order) of the obstacle it
+    /// came from; `None` where the reading is no return.
+    pub fn range_sources(&self) -> &[Option<usize>] {
+        &self.sources
     }
 
     /// Beam geometry (body frame).

@@ -14,9 +14,16 @@ use trinav_core::{Circle, Segment, Shape, Vec2, WorldOracle};
 
 /// Anything a range beam can be cast against.
 pub trait RayCaster {
-    /// Distance along the unit ray `o + t d` to the first obstacle boundary, if one lies
-    /// within `max_range` (inclusive). `Some(0.0)` when `o` is inside an obstacle.
-    fn cast(&self, o: Vec2, d: Vec2, max_range: f64) -> Option<f64>;
+    /// The first obstacle boundary along the unit ray `o + t d`, if one lies within
+    /// `max_range` (inclusive): the obstacle's index (scenario order; ties go to the lowest)
+    /// and the distance, 0 when `o` is inside an obstacle.
+    fn cast_hit(&self, o: Vec2, d: Vec2, max_range: f64) -> Option<(usize, f64)>;
+
+    /// Distance along the ray to the first obstacle boundary ([`RayCaster::cast_hit`]
+    /// without the index).
+    fn cast(&self, o: Vec2, d: Vec2, max_range: f64) -> Option<f64> {
+        self.cast_hit(o, d, max_range).map(|(_, t)| t)
+    }
 }
 
 /// Precomputed, time-parametrised form of one obstacle.
@@ -269,16 +276,6 @@ impl World {
         Some((c, s))
     }
 
-    /// Like [`RayCaster::cast`], with the index (scenario order) of the obstacle hit: the
-    /// one whose boundary the reading comes from. Ties go to the lowest index.
-    pub fn cast_hit(&self, o: Vec2, d: Vec2, max_range: f64) -> Option<(usize, f64)> {
-        let (i, t) = match &self.grid {
-            None => self.cast_brute(o, d),
-            Some(g) => self.cast_grid(g, o, d, max_range),
-        };
-        (t <= max_range).then_some((i, t))
-    }
-
     /// Keeps the nearer of `best` = (index, distance) and body `i`'s hit, if any (lower
     /// index on a tie). No hit yet is (usize::MAX, infinity).
     #[inline]
@@ -368,8 +365,12 @@ fn axis(o: f64, d: f64, min: f64, cell: f64, i: usize) -> (isize, f64, f64) {
 }
 
 impl RayCaster for World {
-    fn cast(&self, o: Vec2, d: Vec2, max_range: f64) -> Option<f64> {
-        self.cast_hit(o, d, max_range).map(|(_, t)| t)
+    fn cast_hit(&self, o: Vec2, d: Vec2, max_range: f64) -> Option<(usize, f64)> {
+        let (i, t) = match &self.grid {
+            None => self.cast_brute(o, d),
+            Some(g) => self.cast_grid(g, o, d, max_range),
+        };
+        (t <= max_range).then_some((i, t))
     }
 }
 

@@ -15,7 +15,7 @@ fn read(w: &World, pose: Pose2, beams: Vec<Beam>, max_range: f64) -> Vec<Option<
     let cfg = SensorConfig { beams, max_range, ..Default::default() };
     let s = RangeSensor::new(cfg, false);
     let mut out = Vec::new();
-    s.read(w, &pose, &mut ChaCha8Rng::seed_from_u64(0), &mut out);
+    s.read(w, &pose, &mut ChaCha8Rng::seed_from_u64(0), &mut out, &mut Vec::new());
     out
 }
 
@@ -107,7 +107,7 @@ fn noise_is_seeded_and_dropouts_are_no_returns() {
         let mut v = Vec::new();
         let mut out = Vec::new();
         for _ in 0..2000 {
-            s.read(&w, &pose, &mut rng, &mut out);
+            s.read(&w, &pose, &mut rng, &mut out, &mut Vec::new());
             v.push(out[0].unwrap());
         }
         v
@@ -120,7 +120,7 @@ fn noise_is_seeded_and_dropouts_are_no_returns() {
     assert!((mean - 1.5).abs() < 0.005 && (sd - 0.05).abs() < 0.005, "mean {mean} sd {sd}");
     let s = RangeSensor::new(SensorConfig { dropout_prob: 1.0, ..cfg }, true);
     let mut out = Vec::new();
-    s.read(&w, &pose, &mut ChaCha8Rng::seed_from_u64(0), &mut out);
+    s.read(&w, &pose, &mut ChaCha8Rng::seed_from_u64(0), &mut out, &mut Vec::new());
     assert_eq!(out, vec![None; 3]);
 }
 
