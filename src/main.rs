@@ -30,6 +30,8 @@ enum Command {
     Train(cmd::train::Args),
     /// Evaluate planners on suite cells and instances; resumable.
     Eval(cmd::eval::Args),
+    /// Fit the suite's layout rules to the paper's path lengths and clearances.
+    Calibrate(cmd::calibrate::Args),
     /// Regenerate every table and figure of the paper into one report.
     Reproduce(cmd::reproduce::Args),
     /// Micro-benchmarks that users can run on their own machine.
@@ -49,6 +51,7 @@ fn main() -> std::process::ExitCode {
         Command::Grid(a) => cmd::grid::run(a),
         Command::Train(a) => cmd::train::run(a),
         Command::Eval(a) => cmd::eval::run(a),
+        Command::Calibrate(a) => cmd::calibrate::run(a),
         Command::Reproduce(a) => cmd::reproduce::run(a),
         Command::Bench(a) => cmd::bench::run(a),
     };

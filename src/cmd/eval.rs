@@ -3,10 +3,12 @@
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
+use trinav_eval::manifest::{self, Manifest};
 use trinav_eval::registry::{default_policies_dir, Registry, ALL_METHODS};
+use trinav_eval::runner::PlannerFactory;
 use trinav_eval::runner::{file_instances, instances, run_eval, EvalSpec, Files};
 use trinav_eval::summary::{summarise, to_csv, to_markdown};
-use trinav_sim::{DynamicsKind, Level, Scenario};
+use trinav_sim::{DynamicsKind, Level, Scenario, Suite};
 
 /// Arguments of `trinav eval`.
 #[derive(clap::Args)]
@@ -21,6 +23,10 @@ pub struct Args {
         default_value = "ppo-nomap,ppo-nomap-sshape,ppo-standard,ppo-enhanced,mpc,dwa,apf,oracle"
     )]
     pub methods: Vec<String>,
+    /// Suite: paper (fitted to the paper's path lengths and clearances) or dense (the
+    /// earlier rules, obstacles over the whole ring).
+    #[arg(long, default_value = "paper", conflicts_with = "scenarios")]
+    pub suite: Suite,
     /// World sizes (m), comma-separated: 5, 20.
     #[arg(long, value_delimiter = ',', default_value = "5,20")]
     pub sizes: Vec<u32>,
@@ -65,6 +71,10 @@ pub struct Args {
     /// episodes.csv is resumed: only missing episodes run.
     #[arg(long, default_value = "out/eval")]
     pub out: PathBuf,
+    /// Start the output directory over: remove its episodes, summaries and manifest first.
+    /// Without it, a directory whose results were flown with other settings is refused.
+    #[arg(long)]
+    pub restart: bool,
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     pub threads: Option<usize>,
@@ -90,7 +100,7 @@ pub fn run(args: Args) -> Result<()> {
             (1..=8).contains(&targets),
             "--targets: {targets} is out of range (allowed: 1..=8; the suite places 8 per world)"
         );
-        (instances(&args.sizes, &levels, args.first_layout, args.layouts, targets), Files::new())
+        (instances(args.suite, &args.sizes, &levels, args.first_layout, args.layouts, targets), Files::new())
     } else {
         anyhow::ensure!(args.repeats >= 1, "--repeats: 0 is out of range (allowed: at least 1)");
         let files = load_scenarios(&args.scenarios)?;
@@ -104,8 +114,18 @@ pub fn run(args: Args) -> Result<()> {
         sensor_noise: args.noise == "on",
     };
     let registry = Registry::new(args.policies.clone().unwrap_or_else(default_policies_dir));
+    // Every method is built once before anything is written, so a bad name or file leaves
+    // no half-made output directory behind.
+    let manifest = Manifest::of(&spec, &registry)?;
+    if let Some(first) = spec.instances.first() {
+        let probe = first.scenario(&spec.files)?;
+        for m in &spec.methods {
+            registry.make(m, &probe).with_context(|| format!("--methods: `{m}`"))?;
+        }
+    }
     // One writer per output directory (episodes.csv is appended).
     let _lock = trinav_eval::io::lock_dir(&args.out)?;
+    manifest::claim(&args.out, &manifest, args.restart)?;
     let summary = run_spec(&spec, &registry, &args.out, args.threads, args.quiet)?;
     println!("{summary}");
     println!("results: {}", args.out.display());
@@ -174,7 +194,7 @@ pub fn run_spec(
         ALL_METHODS.iter().map(|s| s.to_string()).chain(spec.methods.iter().cloned()).collect();
     let cells = summarise(&rows, &order);
     trinav_eval::io::write_atomic(&out.join("summary.csv"), to_csv(&cells).as_bytes())?;
-    let md = to_markdown(&cells, None);
+    let md = to_markdown(&cells, Some(&trinav_eval::summary::paper_success));
     trinav_eval::io::write_atomic(&out.join("summary.md"), md.as_bytes())?;
     Ok(md)
 }
@@ -185,6 +205,48 @@ mod tests {
 
     fn repo(p: &str) -> PathBuf {
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(p)
+    }
+
+    #[derive(clap::Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: Args,
+    }
+
+    fn eval(out: &std::path::Path, extra: &[&str]) -> Result<()> {
+        use clap::Parser;
+        let mut argv =
+            vec!["eval", "--sizes", "5", "--levels", "low", "--layouts", "1", "--targets", "1", "--quiet"];
+        argv.extend_from_slice(extra);
+        let out = out.to_str().unwrap().to_string();
+        argv.extend_from_slice(&["--out", &out]);
+        run(Cli::try_parse_from(argv).unwrap().args)
+    }
+
+    fn tmp(name: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!("trinav-cmd-eval-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&d);
+        d
+    }
+
+    #[test]
+    fn a_rejected_method_leaves_nothing_on_disk() {
+        let out = tmp("bogus");
+        let e = format!("{:#}", eval(&out, &["--methods", "goal,bogus"]).unwrap_err());
+        assert!(e.contains("unknown method `bogus`"), "{e}");
+        assert!(!out.exists(), "{} was created", out.display());
+    }
+
+    #[test]
+    fn rerunning_with_other_noise_refuses_the_old_rows_until_restart() {
+        let out = tmp("noise");
+        eval(&out, &["--methods", "goal"]).unwrap();
+        let e = format!("{:#}", eval(&out, &["--methods", "goal", "--noise", "off"]).unwrap_err());
+        assert!(e.contains("sensor_noise: true -> false") && e.contains("--restart"), "{e}");
+        eval(&out, &["--methods", "goal", "--noise", "off", "--restart"]).unwrap();
+        let m = manifest::read(&out.join(manifest::MANIFEST_FILE)).unwrap().unwrap();
+        assert!(!m.sensor_noise);
+        assert_eq!(trinav_eval::runner::read_rows(&out.join("episodes.csv")).unwrap().len(), 1);
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! One module per subcommand. Each exposes `Args` (clap) and `run(Args) -> anyhow::Result<()>`.
 
 pub mod bench;
+pub mod calibrate;
 pub mod eval;
 pub mod grid;
 pub mod reproduce;

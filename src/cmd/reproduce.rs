@@ -39,6 +39,17 @@ pub struct Args {
     /// Training steps per ablation variant (default: 55,296 quick, the preset's long budget full).
     #[arg(long)]
     pub train_steps: Option<u64>,
+    /// Suite of every stage: paper (fitted to the paper's path lengths and clearances) or
+    /// dense (the earlier rules).
+    #[arg(long, default_value = "paper")]
+    pub suite: trinav_sim::Suite,
+    /// Skip the second environment table on the dense suite.
+    #[arg(long)]
+    pub no_dense: bool,
+    /// Start every stage directory over instead of refusing results that were flown with
+    /// other settings (another binary, suite, checkpoint).
+    #[arg(long)]
+    pub restart: bool,
     /// Skip the ablations.
     #[arg(long)]
     pub no_ablations: bool,
@@ -109,6 +120,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         anyhow::ensure!(s >= 2048, "--train-steps must be at least 2048 (one PPO rollout)");
         plan.train.steps = s;
     }
+    plan.suite = args.suite;
+    plan.dense_env = !args.no_dense;
     plan.ablations = !args.no_ablations;
     plan.figures = !args.no_figures;
     let command = std::env::args().collect::<Vec<_>>().join(" ");
@@ -119,6 +132,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         threads: args.threads,
         plan,
         command,
+        restart: args.restart,
     };
     let progress = Bars { bar: Mutex::new(None), quiet: args.quiet };
     let o = repro::run(&opts, &progress)?;

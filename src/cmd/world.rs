@@ -2,7 +2,7 @@
 //! `simulate`): a scenario file, a generated suite cell, or the paper's training world.
 
 use std::path::PathBuf;
-use trinav_sim::{paper_cell, training_world, Level, Scenario, SuiteSize};
+use trinav_sim::{training_world, Level, Scenario, Suite, SuiteSize};
 
 /// Which world to use. Flatten into a subcommand's `Args` with `#[command(flatten)]`.
 #[derive(clap::Args, Debug, Clone)]
@@ -10,9 +10,9 @@ pub struct WorldArgs {
     /// Scenario TOML file (validated; errors name the field).
     #[arg(long, visible_alias = "from", conflicts_with_all = ["suite", "training"])]
     pub scenario: Option<PathBuf>,
-    /// Use a generated suite cell (only `paper`).
-    #[arg(long, value_parser = ["paper"], conflicts_with = "training")]
-    pub suite: Option<String>,
+    /// Use a generated suite cell: paper (fitted to the paper's tables) or dense.
+    #[arg(long, conflicts_with = "training")]
+    pub suite: Option<Suite>,
     /// Use the paper's training world (20 x 20 m, 16 static cylinders).
     #[arg(long)]
     pub training: bool,
@@ -31,10 +31,10 @@ impl WorldArgs {
             Ok(Scenario::load(p)?)
         } else if self.training {
             Ok(training_world(seed))
-        } else if self.suite.is_some() {
-            Ok(paper_cell(self.size, self.level, seed))
+        } else if let Some(suite) = self.suite {
+            Ok(suite.cell(self.size, self.level, seed))
         } else {
-            anyhow::bail!("choose a world: --scenario FILE, --suite paper (with --size, --level, --seed), or --training")
+            anyhow::bail!("choose a world: --scenario FILE, --suite paper|dense (with --size, --level, --seed), or --training")
         }
     }
 }

@@ -1,4 +1,5 @@
-//! Atomic file writes: write a sibling temporary file, sync it, rename over the target.
+//! Output-directory I/O: atomic writes (a sibling temporary file, synced, renamed over
+//! the target), file digests and the directory lock.
 
 use anyhow::{Context, Result};
 use std::io::Write;
@@ -20,6 +21,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     }
     std::fs::rename(&tmp, path).with_context(|| format!("renaming onto {}", path.display()))?;
     Ok(())
+}
+
+/// Hex SHA-256 of a file's bytes.
+pub fn sha256_file(path: &Path) -> Result<String> {
+    use sha2::{Digest, Sha256};
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    Ok(Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect())
 }
 
 /// An exclusive claim on an output directory, held until dropped (or the process ends).

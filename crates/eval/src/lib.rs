@@ -2,7 +2,9 @@
 //! reproduction report.
 #![warn(missing_docs)]
 
+pub mod calibrate;
 pub mod io;
+pub mod manifest;
 pub mod metrics;
 pub mod paper;
 pub mod registry;

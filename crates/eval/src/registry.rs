@@ -12,7 +12,7 @@
 //! | `mpc+sshape`, `dwa:FILE.toml+sshape`, ... | a classical planner wrapped in S-shape sensing |
 //! | `NAME+fence` (any of the above, e.g. `ppo-standard+fence`, `policy:DIR+sshape+fence`) | wrapped in the geofence, which keeps it inside the scenario's workspace (beyond the paper; `GeofenceConfig` defaults) |
 
-use crate::runner::PlannerFactory;
+use crate::runner::{PlannerFactory, Sources};
 use anyhow::{bail, Context, Result};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -140,8 +140,8 @@ fn planner_config<C: serde::de::DeserializeOwned + Default>(file: Option<&str>) 
     }
 }
 
-/// Builds a classical planner (`goal`, `mpc`, `dwa`, `apf`, `oracle`), optionally from a
-/// TOML config file; `None` for any other name.
+/// Builds a classical planner ([`CLASSICAL`]), optionally from a TOML config file; `None`
+/// for any other name.
 fn classical(name: &str, file: Option<&str>) -> Result<Option<Box<dyn Planner>>> {
     let ctx = |e: trinav_core::ConfigError| {
         anyhow::anyhow!("{e}{}", file.map_or(String::new(), |f| format!(" (in {f})")))
@@ -156,68 +156,137 @@ fn classical(name: &str, file: Option<&str>) -> Result<Option<Box<dyn Planner>>>
     }))
 }
 
-impl PlannerFactory for Registry {
-    fn make(&self, method: &str, scenario: &Scenario) -> Result<Box<dyn Planner>> {
-        // `NAME+fence`: any method, kept inside the workspace (outermost wrapper).
+/// A method name, parsed: what builds the planner and which files decide its behaviour.
+#[derive(Debug, Clone, PartialEq)]
+enum MethodSpec<'a> {
+    /// `NAME+fence`: the inner method kept inside the workspace (outermost wrapper).
+    Fence(Box<MethodSpec<'a>>),
+    /// `goal`, `mpc`, `dwa`, `apf`, `oracle`, with an optional `:FILE.toml` and `+sshape`.
+    Classical { name: &'a str, file: Option<&'a str>, sshape: bool },
+    /// A checkpoint: `policy:DIR[+sshape]`, or a shipped preset's (`ppo-standard`, ...).
+    Learned { dir: PathBuf, preset: Option<&'static str>, sshape: bool },
+}
+
+const CLASSICAL: [&str; 5] = ["goal", "mpc", "dwa", "apf", "oracle"];
+
+impl Registry {
+    fn parse<'a>(&self, method: &'a str) -> Result<MethodSpec<'a>> {
         if let Some(base) = method.strip_suffix("+fence") {
-            let inner = self.make(base, scenario)?;
-            let w = &scenario.workspace;
-            let ws = Rect { x_min: w.x_min, x_max: w.x_max, y_min: w.y_min, y_max: w.y_max };
-            return Ok(Box::new(
-                Geofence::new(GeofenceConfig::default(), ws, inner)
-                    .with_context(|| format!("method `{method}`"))?,
-            ));
+            return Ok(MethodSpec::Fence(Box::new(self.parse(base)?)));
         }
-        // `NAME+sshape`: any classical planner wrapped in S-shape sensing (SPEC 8 defaults);
-        // `NAME:FILE.toml`: its config from a file.
-        if !method.starts_with("policy:") {
-            let (base, sshape) = match method.strip_suffix("+sshape") {
-                Some(b) => (b, true),
-                None => (method, false),
+        if let Some(spec) = method.strip_prefix("policy:") {
+            let (dir, sshape) = match spec.strip_suffix("+sshape") {
+                Some(d) => (d, true),
+                None => (spec, false),
             };
-            let (name, file) = match base.split_once(':') {
-                Some((n, f)) => (n, Some(f)),
-                None => (base, None),
-            };
-            if let Some(p) = classical(name, file)? {
-                return Ok(if sshape { Box::new(SShape::new(SShapeConfig::default(), p)?) } else { p });
-            }
-            if file.is_some() {
-                bail!("`{name}:FILE` takes a config file only for goal, mpc, dwa, apf and oracle (got `{method}`)");
-            }
+            return Ok(MethodSpec::Learned { dir: PathBuf::from(dir), preset: None, sshape });
         }
-        Ok(match method {
-            m if m.starts_with("policy:") => {
-                let spec = &m["policy:".len()..];
-                let (dir, sshape) = match spec.strip_suffix("+sshape") {
-                    Some(d) => (d, true),
-                    None => (spec, false),
-                };
-                let lp = self.learned(Path::new(dir), m, scenario)?;
-                if sshape {
-                    boxed(SShape::new(SShapeConfig::default(), lp)?)
+        let (base, sshape) = match method.strip_suffix("+sshape") {
+            Some(b) => (b, true),
+            None => (method, false),
+        };
+        let (name, file) = match base.split_once(':') {
+            Some((n, f)) => (n, Some(f)),
+            None => (base, None),
+        };
+        if CLASSICAL.contains(&name) {
+            return Ok(MethodSpec::Classical { name, file, sshape });
+        }
+        if file.is_some() {
+            bail!(
+                "`{name}:FILE` takes a config file only for goal, mpc, dwa, apf and oracle (got `{method}`)"
+            );
+        }
+        let Some((_, preset_name)) =
+            LEARNED_METHODS.iter().chain(BEYOND_METHODS.iter()).find(|(n, _)| *n == method)
+        else {
+            bail!(
+                "unknown method `{method}`; expected one of {}, policy:DIR[+sshape], or a classical planner \
+                 with a config file and / or S-shape: mpc:FILE.toml, dwa+sshape, ...",
+                ALL_METHODS.join(", ")
+            );
+        };
+        Ok(MethodSpec::Learned {
+            dir: self.preset_checkpoint(preset_name),
+            preset: Some(preset_name),
+            sshape: false,
+        })
+    }
+
+    fn method_sources(&self, method: &str) -> Result<Sources> {
+        let mut out = Sources::new();
+        let mut spec = self.parse(method)?;
+        while let MethodSpec::Fence(inner) = spec {
+            spec = *inner;
+        }
+        match spec {
+            MethodSpec::Fence(_) => unreachable!("unwrapped above"),
+            MethodSpec::Classical { file: None, .. } => {}
+            MethodSpec::Classical { file: Some(f), .. } => {
+                out.insert(format!("config {f}"), crate::io::sha256_file(Path::new(f))?);
+            }
+            MethodSpec::Learned { dir, .. } => checkpoint_sources(&dir, &mut out)?,
+        }
+        Ok(out)
+    }
+
+    fn build(&self, method: &str, spec: &MethodSpec<'_>, scenario: &Scenario) -> Result<Box<dyn Planner>> {
+        Ok(match spec {
+            MethodSpec::Fence(inner) => {
+                let base = method.strip_suffix("+fence").unwrap_or(method);
+                let inner = self.build(base, inner, scenario)?;
+                let w = &scenario.workspace;
+                let ws = Rect { x_min: w.x_min, x_max: w.x_max, y_min: w.y_min, y_max: w.y_max };
+                Box::new(
+                    Geofence::new(GeofenceConfig::default(), ws, inner)
+                        .with_context(|| format!("method `{method}`"))?,
+                )
+            }
+            MethodSpec::Classical { name, file, sshape } => {
+                let p = classical(name, *file)?.expect("parse admits only classical names here");
+                if *sshape {
+                    Box::new(SShape::new(SShapeConfig::default(), p)?)
                 } else {
-                    boxed(lp)
+                    p
                 }
             }
-            m => {
-                let Some((_, preset_name)) =
-                    LEARNED_METHODS.iter().chain(BEYOND_METHODS.iter()).find(|(name, _)| *name == m)
-                else {
-                    bail!(
-                        "unknown method `{m}`; expected one of {}, policy:DIR[+sshape], or a classical planner \
-                         with a config file and / or S-shape: mpc:FILE.toml, dwa+sshape, ...",
-                        ALL_METHODS.join(", ")
-                    );
+            MethodSpec::Learned { dir, preset: preset_name, sshape } => {
+                let lp = self.learned(dir, method, scenario)?;
+                let exec = match preset_name {
+                    Some(p) => preset(p).expect("built-in preset").execution_sshape,
+                    None => sshape.then(SShapeConfig::default),
                 };
-                let p = preset(preset_name).expect("built-in preset");
-                let lp = self.learned(&self.preset_checkpoint(preset_name), m, scenario)?;
-                match p.execution_sshape {
+                match exec {
                     Some(s) => boxed(SShape::new(s, lp)?),
                     None => boxed(lp),
                 }
             }
         })
+    }
+}
+
+/// Adds the digests of a checkpoint's sidecar and weights to `out`.
+pub fn checkpoint_sources(dir: &Path, out: &mut Sources) -> Result<()> {
+    for name in [trinav_ppo::checkpoint::SIDECAR_FILE, "model.safetensors"] {
+        let f = dir.join(name);
+        let digest = crate::io::sha256_file(&f).with_context(|| {
+            format!("policy {}: not a checkpoint directory (it needs {name})", dir.display())
+        })?;
+        out.insert(name.to_string(), digest);
+    }
+    Ok(())
+}
+
+impl PlannerFactory for Registry {
+    fn make(&self, method: &str, scenario: &Scenario) -> Result<Box<dyn Planner>> {
+        let spec = self.parse(method)?;
+        self.build(method, &spec, scenario)
+    }
+
+    /// The SHA-256 of each file the method reads (a classical planner's config, a
+    /// checkpoint's weights and sidecar); empty for a built-in planner with its defaults.
+    fn sources(&self, method: &str) -> Result<Sources> {
+        self.method_sources(method)
     }
 }
 
@@ -227,7 +296,7 @@ mod tests {
     use trinav_sim::{run_episode, Sim, SimOptions};
 
     fn world() -> Scenario {
-        trinav_sim::paper_cell(trinav_sim::SuiteSize::S5, trinav_sim::Level::Low, 1)
+        trinav_sim::Suite::Dense.cell(trinav_sim::SuiteSize::S5, trinav_sim::Level::Low, 1)
     }
 
     fn file(name: &str, text: &str) -> String {

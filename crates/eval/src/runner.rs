@@ -16,14 +16,16 @@ use std::path::Path;
 use std::sync::Mutex;
 use trinav_core::Planner;
 use trinav_sim::{
-    run_episode, Contact, DynamicsKind, Level, ObstacleKind, Scenario, Sim, SimOptions, SuiteSize,
+    run_episode, Contact, DynamicsKind, Level, ObstacleKind, Scenario, Sim, SimOptions, Suite, SuiteSize,
 };
 
 /// Where an instance's world comes from.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum World {
-    /// A cell of the paper's suite and a layout seed of its generator.
+    /// A suite cell and a layout seed of its generator.
     Suite {
+        /// Which suite's rules (`paper` or `dense`).
+        suite: Suite,
         /// World size (5 or 20 m).
         size: u32,
         /// Congestion level.
@@ -67,15 +69,15 @@ fn mix64(mut z: u64) -> u64 {
 }
 
 impl Instance {
-    /// An instance of the paper's suite.
-    pub fn suite(size: u32, level: Level, layout_seed: u64, target: usize) -> Self {
-        Self { world: World::Suite { size, level, layout_seed }, target }
+    /// An instance of a suite.
+    pub fn suite(suite: Suite, size: u32, level: Level, layout_seed: u64, target: usize) -> Self {
+        Self { world: World::Suite { suite, size, level, layout_seed }, target }
     }
 
     /// The suite coordinates (size, level, layout seed), or `None` for a scenario file.
     pub fn suite_cell(&self) -> Option<(u32, Level, u64)> {
         match self.world {
-            World::Suite { size, level, layout_seed } => Some((size, level, layout_seed)),
+            World::Suite { size, level, layout_seed, .. } => Some((size, level, layout_seed)),
             World::File { .. } => None,
         }
     }
@@ -84,13 +86,13 @@ impl Instance {
     /// for a scenario file.
     pub fn scenario(&self, files: &Files) -> Result<Scenario> {
         match &self.world {
-            World::Suite { size, level, layout_seed } => {
+            World::Suite { suite, size, level, layout_seed } => {
                 let size = match size {
                     5 => SuiteSize::S5,
                     20 => SuiteSize::S20,
                     s => anyhow::bail!("unknown suite size {s}; expected 5 or 20"),
                 };
-                Ok(trinav_sim::paper_cell(size, *level, *layout_seed))
+                Ok(suite.cell(size, *level, *layout_seed))
             }
             World::File { scenario, .. } => files
                 .get(scenario)
@@ -104,9 +106,11 @@ impl Instance {
     /// agree), the target and the repeat.
     pub fn sim_seed(&self) -> u64 {
         match &self.world {
-            World::Suite { size, level, layout_seed } => mix64(
+            // The dense suite's code is 0, so its seeds are the ones it always had.
+            World::Suite { suite, size, level, layout_seed } => mix64(
                 layout_seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
                     ^ (self.target as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9)
+                    ^ (suite_code(*suite) << 40)
                     ^ (*size as u64) << 48
                     ^ (level_rank(*level) as u64) << 56,
             ),
@@ -127,17 +131,26 @@ impl Instance {
     /// Sort key: suite instances first (size, level, layout, target), then files.
     fn order_key(&self) -> (u8, u32, usize, u64, &str, u32, usize) {
         match &self.world {
-            World::Suite { size, level, layout_seed } => {
-                (0, *size, level_rank(*level), *layout_seed, "", 0, self.target)
+            World::Suite { suite, size, level, layout_seed } => {
+                (suite_code(*suite) as u8, *size, level_rank(*level), *layout_seed, "", 0, self.target)
             }
-            World::File { scenario, repeat } => (1, 0, 0, 0, scenario.as_str(), *repeat, self.target),
+            World::File { scenario, repeat } => (2, 0, 0, 0, scenario.as_str(), *repeat, self.target),
         }
     }
 }
 
-/// The instances of a set of cells: `layouts` layout seeds (from `first_layout`) times
-/// `targets` targets each.
+/// Stable code of a suite in seeds and sort keys.
+fn suite_code(s: Suite) -> u64 {
+    match s {
+        Suite::Dense => 0,
+        Suite::Paper => 1,
+    }
+}
+
+/// The instances of a set of cells of `suite`: `layouts` layout seeds (from
+/// `first_layout`) times `targets` targets each.
 pub fn instances(
+    suite: Suite,
     sizes: &[u32],
     levels: &[Level],
     first_layout: u64,
@@ -149,7 +162,7 @@ pub fn instances(
         for &level in levels {
             for layout_seed in first_layout..first_layout + layouts {
                 for target in 0..targets {
-                    v.push(Instance::suite(size, level, layout_seed, target));
+                    v.push(Instance::suite(suite, size, level, layout_seed, target));
                 }
             }
         }
@@ -210,10 +223,18 @@ impl EpisodeRow {
     }
 }
 
+/// What decides a method's behaviour beyond the binary: role -> digest or setting.
+pub type Sources = std::collections::BTreeMap<String, String>;
+
 /// Builds a fresh planner for a method and an episode's scenario.
 pub trait PlannerFactory: Sync {
     /// A planner for `method` on `scenario`.
     fn make(&self, method: &str, scenario: &Scenario) -> Result<Box<dyn Planner>>;
+
+    /// What decides `method`'s behaviour beyond the binary itself (digests of the files it
+    /// reads, settings it was given), for result manifests. Fails on an unknown method or
+    /// a file that cannot be read.
+    fn sources(&self, method: &str) -> Result<Sources>;
 }
 
 /// What to run.
@@ -239,9 +260,22 @@ pub fn run_one(
     factory: &dyn PlannerFactory,
 ) -> Result<EpisodeRow> {
     let scenario = inst.scenario(&spec.files)?;
-    let mut planner = factory.make(method, &scenario)?;
-    let opts = SimOptions { dynamics: spec.dynamics, sensor_noise: spec.sensor_noise, seed: inst.sim_seed() };
-    let mut sim = Sim::new(&scenario, inst.target, &opts).with_context(|| format!("instance {inst:?}"))?;
+    fly(method, inst, &scenario, spec.dynamics, spec.sensor_noise, factory)
+}
+
+/// Flies `method` once on `scenario` (the world of `inst`, which gives the target, the
+/// simulator seed and the row's labels) and reduces the episode to a row.
+pub fn fly(
+    method: &str,
+    inst: &Instance,
+    scenario: &Scenario,
+    dynamics: DynamicsKind,
+    sensor_noise: bool,
+    factory: &dyn PlannerFactory,
+) -> Result<EpisodeRow> {
+    let mut planner = factory.make(method, scenario)?;
+    let opts = SimOptions { dynamics, sensor_noise, seed: inst.sim_seed() };
+    let mut sim = Sim::new(scenario, inst.target, &opts).with_context(|| format!("instance {inst:?}"))?;
     let ep = run_episode(&mut sim, planner.as_mut())?;
     let xy = ep.positions();
     let centre: Vec<Option<f64>> = ep.records.iter().map(|r| r.clearance_centre).collect();
@@ -390,7 +424,7 @@ fn opt(v: Option<f64>) -> String {
 impl EpisodeRow {
     /// The CSV header line.
     pub fn header() -> &'static str {
-        "method,size,level,layout_seed,target,outcome,steps,path_length,clearance,clearance_surface,smoothness,plan_time_ms,energy_j,collider,collider_kind,collider_bearing_rad,collider_warning_steps,scenario,repeat\n"
+        "method,suite,size,level,layout_seed,target,outcome,steps,path_length,clearance,clearance_surface,smoothness,plan_time_ms,energy_j,collider,collider_kind,collider_bearing_rad,collider_warning_steps,scenario,repeat\n"
     }
 
     /// One CSV line (with the trailing newline).
@@ -408,18 +442,28 @@ impl EpisodeRow {
                 c.warning_steps.map_or("never".to_string(), |s| s.to_string())
             ),
         };
-        // World columns: size, level, layout seed for a suite instance; scenario file and
-        // repeat for a file instance; the other three or two are empty.
-        let (size, level, layout, file, repeat) = match &self.instance.world {
-            World::Suite { size, level, layout_seed } => {
-                (size.to_string(), level.to_string(), layout_seed.to_string(), String::new(), String::new())
-            }
-            World::File { scenario, repeat } => {
-                (String::new(), String::new(), String::new(), scenario.clone(), repeat.to_string())
-            }
+        // World columns: suite, size, level, layout seed for a suite instance; scenario
+        // file and repeat for a file instance; the others are empty.
+        let (suite, size, level, layout, file, repeat) = match &self.instance.world {
+            World::Suite { suite, size, level, layout_seed } => (
+                suite.to_string(),
+                size.to_string(),
+                level.to_string(),
+                layout_seed.to_string(),
+                String::new(),
+                String::new(),
+            ),
+            World::File { scenario, repeat } => (
+                String::new(),
+                String::new(),
+                String::new(),
+                String::new(),
+                scenario.clone(),
+                repeat.to_string(),
+            ),
         };
         format!(
-            "{},{size},{level},{layout},{},{},{},{},{},{},{},{},{},{contact},{file},{repeat}\n",
+            "{},{suite},{size},{level},{layout},{},{},{},{},{},{},{},{},{},{contact},{file},{repeat}\n",
             self.method,
             self.instance.target,
             self.outcome,
@@ -434,7 +478,7 @@ impl EpisodeRow {
     }
 
     fn from_record(f: &[String]) -> Result<Self> {
-        anyhow::ensure!(f.len() == 19, "expected 19 fields, found {}", f.len());
+        anyhow::ensure!(f.len() == 20, "expected 20 fields, found {}", f.len());
         let num = |i: usize| -> Result<f64> {
             f[i].parse::<f64>().with_context(|| format!("field {i}: `{}`", f[i]))
         };
@@ -448,38 +492,39 @@ impl EpisodeRow {
         Ok(EpisodeRow {
             method: f[0].clone(),
             instance: Instance {
-                world: if f[17].is_empty() {
+                world: if f[18].is_empty() {
                     World::Suite {
-                        size: f[1].parse().with_context(|| format!("size: `{}`", f[1]))?,
-                        level: f[2].parse::<Level>().map_err(|e| anyhow::anyhow!("level: {e}"))?,
-                        layout_seed: f[3].parse().with_context(|| format!("layout_seed: `{}`", f[3]))?,
+                        suite: f[1].parse::<Suite>().map_err(|e| anyhow::anyhow!("suite: {e}"))?,
+                        size: f[2].parse().with_context(|| format!("size: `{}`", f[2]))?,
+                        level: f[3].parse::<Level>().map_err(|e| anyhow::anyhow!("level: {e}"))?,
+                        layout_seed: f[4].parse().with_context(|| format!("layout_seed: `{}`", f[4]))?,
                     }
                 } else {
                     World::File {
-                        scenario: f[17].clone(),
-                        repeat: f[18].parse().with_context(|| format!("repeat: `{}`", f[18]))?,
+                        scenario: f[18].clone(),
+                        repeat: f[19].parse().with_context(|| format!("repeat: `{}`", f[19]))?,
                     }
                 },
-                target: f[4].parse().with_context(|| format!("target: `{}`", f[4]))?,
+                target: f[5].parse().with_context(|| format!("target: `{}`", f[5]))?,
             },
-            outcome: f[5].clone(),
-            steps: f[6].parse()?,
-            path_length: num(7)?,
-            clearance: optn(8)?,
-            clearance_surface: optn(9)?,
-            smoothness: num(10)?,
-            plan_time_ms: num(11)?,
-            energy_j: num(12)?,
-            contact: if f[13].is_empty() {
+            outcome: f[6].clone(),
+            steps: f[7].parse()?,
+            path_length: num(8)?,
+            clearance: optn(9)?,
+            clearance_surface: optn(10)?,
+            smoothness: num(11)?,
+            plan_time_ms: num(12)?,
+            energy_j: num(13)?,
+            contact: if f[14].is_empty() {
                 None
             } else {
                 Some(Contact {
-                    obstacle: f[13].parse().with_context(|| format!("field 13: `{}`", f[13]))?,
-                    kind: f[14].parse::<ObstacleKind>().map_err(|e| anyhow::anyhow!("field 14: {e}"))?,
-                    bearing: num(15)?,
-                    warning_steps: match f[16].as_str() {
+                    obstacle: f[14].parse().with_context(|| format!("field 14: `{}`", f[14]))?,
+                    kind: f[15].parse::<ObstacleKind>().map_err(|e| anyhow::anyhow!("field 15: {e}"))?,
+                    bearing: num(16)?,
+                    warning_steps: match f[17].as_str() {
                         "never" => None,
-                        v => Some(v.parse().with_context(|| format!("field 16: `{v}`"))?),
+                        v => Some(v.parse().with_context(|| format!("field 17: `{v}`"))?),
                     },
                 })
             },
@@ -494,7 +539,7 @@ mod tests {
     fn row(contact: Option<Contact>) -> EpisodeRow {
         EpisodeRow {
             method: "mpc".into(),
-            instance: Instance::suite(5, Level::High, 3, 1),
+            instance: Instance::suite(Suite::Paper, 5, Level::High, 3, 1),
             outcome: if contact.is_some() { "collision" } else { "success" }.into(),
             steps: 41,
             path_length: 2.0500000000000003,
@@ -544,6 +589,7 @@ mod tests {
             assert_eq!(a.clearance, b.clearance);
         }
         assert!(text.contains(",7,moving,-1.2345678901234567,never,,\n"), "{text}");
+        assert!(text.contains("mpc,paper,5,high,3,1,"), "{text}");
     }
 
     #[test]

@@ -100,6 +100,57 @@ pub struct CellSummary {
     pub smoothness: Option<(f64, f64)>,
     /// Energy mean, std (J), successful episodes.
     pub energy_j: Option<(f64, f64)>,
+    /// Success fraction of each layout of a suite cell (over its targets), ascending;
+    /// empty for scenario files.
+    pub layout_success: Vec<f64>,
+}
+
+impl CellSummary {
+    /// The `q`-quantile (q in [0, 1]) of the per-layout success fractions, by linear
+    /// interpolation between order statistics; `None` without layouts.
+    pub fn layout_quantile(&self, q: f64) -> Option<f64> {
+        let v = &self.layout_success;
+        if v.is_empty() {
+            return None;
+        }
+        let x = q.clamp(0.0, 1.0) * (v.len() - 1) as f64;
+        let (i, f) = (x.floor() as usize, x.fract());
+        Some(if i + 1 < v.len() { v[i] + f * (v[i + 1] - v[i]) } else { v[i] })
+    }
+
+    /// Where a success rate `pct` (%) falls among the layouts: the percentage of layouts
+    /// below it, ties counted half (mid-rank); `None` without layouts.
+    pub fn layout_percentile(&self, pct: f64) -> Option<f64> {
+        let v = &self.layout_success;
+        if v.is_empty() {
+            return None;
+        }
+        let x = pct / 100.0;
+        let below = v.iter().filter(|&&s| s < x - 1e-12).count() as f64;
+        let equal = v.iter().filter(|&&s| (s - x).abs() <= 1e-12).count() as f64;
+        Some(100.0 * (below + 0.5 * equal) / v.len() as f64)
+    }
+}
+
+/// Per-layout success fractions of a group of rows, ascending (suite rows only).
+fn layout_success(rows: &[&EpisodeRow]) -> Vec<f64> {
+    let mut by_layout: BTreeMap<u64, (usize, usize)> = BTreeMap::new();
+    for r in rows {
+        if let Some((_, _, layout)) = r.instance.suite_cell() {
+            let e = by_layout.entry(layout).or_default();
+            e.0 += usize::from(r.outcome == "success");
+            e.1 += 1;
+        }
+    }
+    let mut v: Vec<f64> = by_layout.values().map(|&(k, n)| k as f64 / n as f64).collect();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+/// The paper's success rate (%) of a method in a suite cell, where the paper has one.
+pub fn paper_success(method: &str, size: u32, level: Level) -> Option<f64> {
+    let m = crate::reproduce::tables::paper_method(method)?;
+    crate::paper::env_row(m, size, level).map(|r| r.metrics.success_pct)
 }
 
 /// Groups rows by (cell, method) and summarises each group: suite cells first (by size,
@@ -156,6 +207,7 @@ pub fn summarise(rows: &[EpisodeRow], method_order: &[String]) -> Vec<CellSummar
                 clearance_surface: col(&|r| r.clearance_surface, false),
                 smoothness: col(&|r| Some(r.smoothness), true),
                 energy_j: col(&|r| Some(r.energy_j), true),
+                layout_success: layout_success(&rs),
             }
         })
         .collect()
@@ -256,6 +308,9 @@ pub fn to_markdown(cells: &[CellSummary], paper: Option<PaperLookup<'_>>) -> Str
             markdown_row(&mut s, &level.to_string(), c, Some(paper_cell));
         }
     }
+    if cells.iter().any(|c| !c.layout_success.is_empty()) {
+        s.push_str(&layouts_markdown(cells, paper));
+    }
     if cells.iter().any(|c| matches!(c.cell, Cell::File(_))) {
         let _ = writeln!(s, "\n#### Scenario files\n");
         let _ = writeln!(
@@ -270,6 +325,38 @@ pub fn to_markdown(cells: &[CellSummary], paper: Option<PaperLookup<'_>>) -> Str
         }
     }
     s.push_str(&failures_markdown(cells));
+    s
+}
+
+/// Success per layout: for every suite cell, the 10th percentile, median and 90th
+/// percentile over layouts of the layout's success rate (over its targets), beside the
+/// mean, and where the paper's figure (when `paper` has one) falls among our layouts.
+pub fn layouts_markdown(cells: &[CellSummary], paper: Option<PaperLookup<'_>>) -> String {
+    let mut s = String::from(
+        "\n#### Success per layout\n\nEach layout's success rate over its targets; p10 / median / p90 over the \
+         layouts of the cell. `Paper at` is the percentage of our layouts whose success lies below the paper's \
+         figure (ties count half): near 50 the paper's rate is a typical layout of ours, near 100 it is better \
+         than almost every one.\n\n\
+         | Size | Env | Method | Layouts | Mean % | p10 % | Median % | p90 % | Paper % | Paper at |\n\
+         |---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for c in cells {
+        let Cell::Suite { size, level } = c.cell else { continue };
+        let q = |x: f64| c.layout_quantile(x).map_or("–".to_string(), |v| format!("{:.0}", 100.0 * v));
+        let p = paper.and_then(|f| f(&c.method, size, level));
+        let at = p.and_then(|p| c.layout_percentile(p)).map_or("–".to_string(), |v| format!("p{v:.0}"));
+        let _ = writeln!(
+            s,
+            "| {size} | {level} | {} | {} | {:.1} | {} | {} | {} | {} | {at} |",
+            c.method,
+            c.layout_success.len(),
+            100.0 * c.success.estimate,
+            q(0.1),
+            q(0.5),
+            q(0.9),
+            p.map_or("–".to_string(), |v| format!("{v:.0}"))
+        );
+    }
     s
 }
 
@@ -302,7 +389,7 @@ mod tests {
     fn row(method: &str, outcome: &str, len: f64) -> EpisodeRow {
         EpisodeRow {
             method: method.into(),
-            instance: crate::runner::Instance::suite(5, Level::High, 0, 0),
+            instance: crate::runner::Instance::suite(trinav_sim::Suite::Paper, 5, Level::High, 0, 0),
             outcome: outcome.into(),
             steps: 10,
             path_length: len,
@@ -332,6 +419,32 @@ mod tests {
             csv.lines().nth(1).unwrap().split(',').count(),
             csv.lines().next().unwrap().split(',').count()
         );
+    }
+
+    #[test]
+    fn per_layout_success_quantiles_and_where_the_paper_falls() {
+        // Ten layouts of four targets: layout k succeeds on min(k, 4) targets, so the
+        // per-layout rates are 0, .25, .5, .75 and six times 1.
+        let mut rows = Vec::new();
+        for layout in 0..10u64 {
+            for t in 0..4usize {
+                let mut r = row("mpc", if (t as u64) < layout { "success" } else { "collision" }, 1.0);
+                r.instance =
+                    crate::runner::Instance::suite(trinav_sim::Suite::Paper, 5, Level::High, layout, t);
+                rows.push(r);
+            }
+        }
+        let c = &summarise(&rows, &["mpc".into()])[0];
+        assert_eq!(c.layout_success, vec![0.0, 0.25, 0.5, 0.75, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]);
+        assert_eq!(c.layout_quantile(0.5), Some(1.0));
+        assert!((c.layout_quantile(0.1).unwrap() - 0.225).abs() < 1e-12);
+        assert_eq!(c.layout_quantile(0.9), Some(1.0));
+        // 90 %: four layouts below, none equal -> p40; 100 %: four below, six equal -> p70.
+        assert_eq!(c.layout_percentile(90.0), Some(40.0));
+        assert_eq!(c.layout_percentile(100.0), Some(70.0));
+        let md = to_markdown(&summarise(&rows, &["mpc".into()]), Some(&paper_success));
+        // The paper's MPC reaches 90 % in 5 x 5 high.
+        assert!(md.contains("| 5 | high | mpc | 10 | 75.0 | 22 | 100 | 100 | 90 | p40 |"), "{md}");
     }
 
     #[test]

@@ -55,7 +55,7 @@ fn scenario_files_are_flown_summarised_and_resumed() {
     // The CSV holds the file and the repeat, and leaves the suite columns empty.
     let text = std::fs::read_to_string(&csv).unwrap();
     let line = text.lines().find(|l| l.starts_with("mpc,") && l.contains("gate-1")).unwrap();
-    assert!(line.starts_with("mpc,,,,0,success,"), "{line}");
+    assert!(line.starts_with("mpc,,,,,0,success,"), "{line}");
     assert!(
         line.ends_with(",scenarios/avoid-gate/gate-1.toml,0")
             || line.ends_with(",scenarios/avoid-gate/gate-1.toml,1")
@@ -99,7 +99,10 @@ fn repeats_differ_in_seed_and_the_seed_follows_the_base_name() {
     assert_ne!(a.sim_seed(), inst("scenarios/b.toml", 0, 0).sim_seed());
     // Suite seeds are what they were before scenario files existed (shipped results depend
     // on them).
-    assert_eq!(Instance::suite(5, trinav_sim::Level::High, 3, 1).sim_seed(), SUITE_5_HIGH_3_1);
+    assert_eq!(
+        Instance::suite(trinav_sim::Suite::Dense, 5, trinav_sim::Level::High, 3, 1).sim_seed(),
+        SUITE_5_HIGH_3_1
+    );
 }
 
 /// `Instance::sim_seed` of (5 x 5, high, layout 3, target 1) as computed before scenario

@@ -8,7 +8,7 @@ use trinav_eval::registry::Registry;
 use trinav_eval::runner::PlannerFactory;
 use trinav_nav::presets::{preset, PRESET_NAMES};
 use trinav_nav::EnvMeta;
-use trinav_sim::{paper_cell, run_episode, Level, Sim, SimOptions, SuiteSize};
+use trinav_sim::{run_episode, Level, Sim, SimOptions, Suite, SuiteSize};
 
 fn policies() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../policies")
@@ -30,7 +30,7 @@ fn shipped_policies_match_their_presets() {
 #[test]
 fn shipped_policies_fly_through_the_registry() {
     let registry = Registry::new(policies());
-    let sc = paper_cell(SuiteSize::S20, Level::Low, 3);
+    let sc = Suite::Dense.cell(SuiteSize::S20, Level::Low, 3);
     for method in ["ppo-standard", "ppo-enhanced", "ppo-nomap", "ppo-nomap-sshape", "ppo-avoid"] {
         let mut planner = registry.make(method, &sc).unwrap_or_else(|e| panic!("{method}: {e}"));
         let opts = SimOptions { seed: 7, ..SimOptions::default() };

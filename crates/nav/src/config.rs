@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use trinav_core::error::{check_positive_at_most, check_range, ConfigError};
 use trinav_grid::GridConfig;
 use trinav_planners::SShapeConfig;
-use trinav_sim::{DynamicsKind, Level, SuiteSize};
+use trinav_sim::{DynamicsKind, Level, Suite, SuiteSize};
 
 /// Which worlds training episodes are drawn from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -16,9 +16,12 @@ pub enum WorldDistribution {
     /// a new layout and target every episode.
     #[default]
     PaperTraining,
-    /// Paper suite cells, drawn uniformly; layout seeds come from a range disjoint from the
+    /// Suite cells, drawn uniformly; layout seeds come from a range disjoint from the
     /// evaluation seeds (offset 2^32), so no test layout is ever trained on.
     Suite {
+        /// Which suite's rules (`paper`, the default, or `dense`).
+        #[serde(default)]
+        suite: Suite,
         /// Cells as (size, level).
         cells: Vec<(SuiteSize, Level)>,
     },
@@ -174,7 +177,7 @@ impl NavEnvConfig {
             s.validate().map_err(|e| e.within("sshape"))?;
         }
         self.randomization.validate()?;
-        if let WorldDistribution::Suite { cells } = &self.world {
+        if let WorldDistribution::Suite { cells, .. } = &self.world {
             if cells.is_empty() {
                 return Err(ConfigError::new("world.cells", "at least one (size, level) cell is required"));
             }

@@ -77,10 +77,10 @@ impl NavEnv {
 pub fn sample_world(dist: &WorldDistribution, rng: &mut ChaCha8Rng) -> (Scenario, usize) {
     let scenario = match dist {
         WorldDistribution::PaperTraining => trinav_sim::training_world(rng.random()),
-        WorldDistribution::Suite { cells } => {
+        WorldDistribution::Suite { suite, cells } => {
             let (size, level) = cells[rng.random_range(0..cells.len())];
             let layout = TRAIN_LAYOUT_OFFSET + rng.random_range(0..u32::MAX as u64);
-            trinav_sim::paper_cell(size, level, layout)
+            suite.cell(size, level, layout)
         }
     };
     let target = rng.random_range(0..scenario.targets.len());

@@ -1,11 +1,12 @@
-//! Training presets: the paper's four variants.
+//! Training presets: the paper's four variants and `trinav-avoid`.
 //!
 //! | preset | map | S-shape in training | S-shape at execution | inputs |
 //! |---|---|---|---|---|
-//! | `paper-standard` | yes (4 x 4 m) | no | no | 68 |
-//! | `paper-enhanced` | yes (4 x 4 m) | no | yes | 68 |
+//! | `paper-standard` | yes (2 x 2 m) | no | no | 68 |
+//! | `paper-enhanced` | yes (2 x 2 m) | no | yes | 68 |
 //! | `paper-nomap` | no | no | no | 10 |
 //! | `paper-nomap-sshape` | no | yes | yes | 10 |
+//! | `trinav-avoid` | yes (4 x 4 m) | no | no | 74 |
 //!
 //! `paper-enhanced` therefore trains exactly as `paper-standard` (a given seed gives the
 //! same weights) and differs only in flight. The shipped policies are the best of four
@@ -15,29 +16,28 @@
 //! 55,296 steps, and our longer default (see [`Preset::long_steps`]) with which the shipped
 //! policies were trained.
 //!
-//! Two deliberate departures from the paper's training setup, both measured (see
-//! docs/training.md):
+//! Three departures from the paper's training setup, each measured (docs/training.md):
 //! - worlds: the paper trains in one 20 x 20 m world with 16 static cylinders. A policy
 //!   trained there for 400k steps reached 50 % on 20 x 20 high and 6 % on 5 x 5 high (both
-//!   with moving obstacles it never saw). Training on the suite's low / moderate / high
-//!   cells of both sizes (layout seeds disjoint from every test seed) is the default;
-//!   `world = { kind = "paper-training" }` restores the paper's world;
+//!   with moving obstacles it never saw), so the presets train on the suite's low /
+//!   moderate / high cells of both sizes (layout seeds disjoint from every test seed);
+//!   `world = { kind = "paper-training" }` restores the paper's world. The presets draw
+//!   them from the `dense` suite, on which the shipped policies were trained and chosen;
 //! - terminal reward R_bar = 50 (the paper does not state it; SPEC's default is 10): with
 //!   10, a collision costs about as much as ten steps of shaping penalty while detouring,
 //!   and at 300k steps the policy reached 33 % on 20 x 20 high against 65 % with 50;
 //! - map presets: the paper's grid (SPEC 7 defaults: 2 x 2 m, 128 cells, sigma 16 cells).
-//!   Sessions 1-3 used 4 x 4 m, chosen on one seed (2 m gave 6 % / 44 % on 5 x 5 / 20 x 20
-//!   high, 4 m 30 % / 68 %). Four seeds each later showed the two tied on validation (best
-//!   seed 65.6 at 2 m, 66.3 at 4 m), and only the 2 m grid lets a paper-state policy avoid
-//!   a cylinder just before the target: with 4 m (sigma 0.5 m) the target mark's min rule
-//!   erases every obstacle within 1.5 m (3 sigma) of it. `trinav-avoid` keeps 4 x 4 m.
+//!   A 4 x 4 m grid ties with it on validation (four seeds each, best 66.3 against 65.6),
+//!   but its 0.5 m target mark, combined by SPEC's min rule, erases every obstacle within
+//!   1.5 m of the target, so a paper-state policy on it cannot avoid a cylinder just
+//!   before the target. `trinav-avoid` keeps 4 x 4 m with a narrower target mark.
 
 use crate::config::{NavEnvConfig, WorldDistribution};
 use crate::reward::RewardConfig;
 use trinav_grid::GridConfig;
 use trinav_planners::SShapeConfig;
 use trinav_ppo::PpoConfig;
-use trinav_sim::{Level, SuiteSize};
+use trinav_sim::{Level, Suite, SuiteSize};
 
 /// The paper's training budget (steps): the checkpoint it selected.
 pub const PAPER_STEPS: u64 = 55_296;
@@ -85,7 +85,7 @@ pub fn preset(name: &str) -> Option<Preset> {
         .flat_map(|s| [Level::Low, Level::Moderate, Level::High].into_iter().map(move |l| (s, l)))
         .collect();
     let base = NavEnvConfig {
-        world: WorldDistribution::Suite { cells },
+        world: WorldDistribution::Suite { suite: Suite::Dense, cells },
         reward: RewardConfig { r_bar: 50.0, ..RewardConfig::default() },
         ..NavEnvConfig::default()
     };

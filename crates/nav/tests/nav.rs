@@ -200,6 +200,7 @@ fn tempdir(name: &str) -> std::path::PathBuf {
 fn config_toml_roundtrip() {
     let cfg = NavEnvConfig {
         world: trinav_nav::WorldDistribution::Suite {
+            suite: trinav_sim::Suite::Dense,
             cells: vec![
                 (trinav_sim::SuiteSize::S5, trinav_sim::Level::High),
                 (trinav_sim::SuiteSize::S20, trinav_sim::Level::Low),

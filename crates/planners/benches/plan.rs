@@ -10,10 +10,10 @@ use trinav_core::Planner;
 use trinav_planners::{
     Apf, ApfConfig, Dwa, DwaConfig, Mpc, MpcConfig, Oracle, OracleConfig, SShape, SShapeConfig,
 };
-use trinav_sim::{paper_cell, DynamicsKind, Level, Sim, SimOptions, SuiteSize};
+use trinav_sim::{DynamicsKind, Level, Sim, SimOptions, Suite, SuiteSize};
 
 fn warm_sim(p: &mut dyn Planner, size: SuiteSize) -> Sim {
-    let sc = paper_cell(size, Level::High, 0);
+    let sc = Suite::Dense.cell(size, Level::High, 0);
     let opts = SimOptions { dynamics: DynamicsKind::Kinematic, sensor_noise: false, seed: 0 };
     let mut sim = Sim::new(&sc, 0, &opts).expect("paper cell builds");
     p.reset();

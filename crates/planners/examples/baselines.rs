@@ -9,7 +9,7 @@ use trinav_core::Planner;
 use trinav_planners::{
     Apf, ApfConfig, Dwa, DwaConfig, Mpc, MpcConfig, Oracle, OracleConfig, SShape, SShapeConfig,
 };
-use trinav_sim::{paper_cell, run_episode, DynamicsKind, Level, Sim, SimOptions, SuiteSize, Termination};
+use trinav_sim::{run_episode, DynamicsKind, Level, Sim, SimOptions, Suite, SuiteSize, Termination};
 
 fn make(name: &str) -> Box<dyn Planner> {
     match name {
@@ -41,7 +41,7 @@ fn main() {
                 let (mut ok, mut col, mut exit, mut tout) = (0, 0, 0, 0);
                 let (mut t_sum, mut t_n, mut t_max) = (0.0, 0usize, 0.0f64);
                 for seed in 0..episodes {
-                    let sc = paper_cell(size, level, seed);
+                    let sc = Suite::Dense.cell(size, level, seed);
                     let opts = SimOptions { dynamics, sensor_noise: false, seed };
                     let mut sim = Sim::new(&sc, 0, &opts).expect("paper cell builds");
                     let ep = run_episode(&mut sim, p.as_mut()).expect("episode runs");

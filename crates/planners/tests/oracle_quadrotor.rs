@@ -3,11 +3,11 @@
 //! rather than orbit it: it aims at the disc's centre, not its edge.
 
 use trinav_planners::{Oracle, OracleConfig};
-use trinav_sim::{paper_cell, run_episode, DynamicsKind, Level, Sim, SimOptions, SuiteSize, Termination};
+use trinav_sim::{run_episode, DynamicsKind, Level, Sim, SimOptions, Suite, SuiteSize, Termination};
 
 #[test]
 fn oracle_captures_targets_on_the_quadrotor_model() {
-    let sc = paper_cell(SuiteSize::S20, Level::None, 0);
+    let sc = Suite::Dense.cell(SuiteSize::S20, Level::None, 0);
     let opts = SimOptions { dynamics: DynamicsKind::Quadrotor, sensor_noise: false, seed: 1 };
     for target in 0..4 {
         let mut sim = Sim::new(&sc, target, &opts).unwrap();

@@ -2,7 +2,7 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use trinav_core::{GoalPlanner, GoalPlannerConfig, Planner};
-use trinav_sim::{bench::scaling_world, paper_cell, DynamicsKind, Level, Sim, SimOptions, SuiteSize};
+use trinav_sim::{bench::scaling_world, DynamicsKind, Level, Sim, SimOptions, Suite, SuiteSize};
 
 fn run(sim: &mut Sim, p: &mut GoalPlanner, n: usize) {
     for _ in 0..n {
@@ -15,7 +15,7 @@ fn run(sim: &mut Sim, p: &mut GoalPlanner, n: usize) {
 }
 
 fn kinematic(c: &mut Criterion) {
-    let sc = paper_cell(SuiteSize::S20, Level::High, 1);
+    let sc = Suite::Dense.cell(SuiteSize::S20, Level::High, 1);
     let mut g = c.benchmark_group("kinematic_20x20_high");
     g.throughput(Throughput::Elements(1000));
     let mut sim = Sim::new(&sc, 0, &SimOptions::default()).unwrap();
@@ -25,7 +25,7 @@ fn kinematic(c: &mut Criterion) {
 }
 
 fn quadrotor(c: &mut Criterion) {
-    let sc = paper_cell(SuiteSize::S20, Level::High, 1);
+    let sc = Suite::Dense.cell(SuiteSize::S20, Level::High, 1);
     let opts = SimOptions { dynamics: DynamicsKind::Quadrotor, ..Default::default() };
     let Ok(mut sim) = Sim::new(&sc, 0, &opts) else { return };
     let mut g = c.benchmark_group("quadrotor_20x20_high");

@@ -32,7 +32,7 @@ pub use quadrotor::{Quadrotor, QuadrotorConfig};
 pub use scenario::{EpisodeConfig, Scenario, ScenarioError, StartPose, Target, VehicleConfig, WindConfig};
 pub use sensor::{RangeSensor, SensorConfig};
 pub use sim::{make_dynamics, Sim, SimError, SimOptions, StepReport, Termination};
-pub use suite::{paper_cell, training_world, Level, SuiteSize};
+pub use suite::{training_world, Level, Suite, SuiteRules, SuiteSize};
 pub use trace::{
     read_trace, write_trace, Trace, TraceError, TraceHeader, TraceLine, TraceOutcome, TraceWriter,
 };

@@ -1,14 +1,16 @@
 //! The paper's scenario suite (SPEC section 6) and training world, generated as
-//! [`Scenario`]s deterministically from (size, level, layout seed).
+//! [`Scenario`]s deterministically from (suite, size, level, layout seed).
 //!
-//! Layout rules: start (0, 0) at the workspace centre with yaw 0; eight targets on the
-//! square perimeter of half-side `0.85 * size / 2` (evenly spaced with a seeded offset
-//! along the perimeter); obstacles (cylinders of radius 0.2 m) inside that square. Every
+//! Layout rules ([`SuiteRules`]): start (0, 0) at the workspace centre with yaw 0;
+//! targets evenly spaced (with a seeded offset) along an arc of the square ring that
+//! encloses the obstacle field; cylinders of radius 0.2 m inside a square field. Every
 //! obstacle's whole movement range keeps [`SuiteRules::start_clearance_m`] from the start
 //! and [`SuiteRules::target_clearance_m`] from every target; static cylinders keep a
 //! passable gap from each other; a moving cylinder's range never touches a static one;
 //! moving cylinders do not overlap each other at t = 0 (they may pass through each other
-//! later: they are not solid to each other).
+//! later: they are not solid to each other) and, where the rules say so, cross the routes
+//! to the targets rather than run along them. Two rule sets exist ([`Suite`]): `paper`,
+//! fitted to the paper's published path lengths and clearances, and `dense`.
 
 use crate::{
     obstacle::{ObstacleSpec, DEFAULT_CYLINDER_RADIUS, DEFAULT_OBSTACLE_SPEED},
@@ -19,6 +21,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
+use trinav_core::error::{check_positive, check_positive_at_most, check_range, ConfigError};
+use trinav_core::geometry::point_segment_distance;
 use trinav_core::{Segment, Shape, Vec2};
 
 /// Workspace size of a suite cell.
@@ -127,17 +131,85 @@ impl std::str::FromStr for Level {
     }
 }
 
+/// A family of suite rules: which generator a suite cell comes from.
+///
+/// `paper` is fitted to the paper's published path lengths and clearances by
+/// `trinav calibrate` (docs/evaluation.md, "The calibrated paper suite"); `dense` is the
+/// generator used before that fit, kept so every earlier number stays reproducible.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Suite {
+    /// Rules fitted to the paper's tables (the default).
+    #[default]
+    Paper,
+    /// Obstacles spread over the whole ring, targets all around it.
+    Dense,
+}
+
+impl Suite {
+    /// Every suite, the default first.
+    pub const ALL: [Suite; 2] = [Suite::Paper, Suite::Dense];
+
+    /// The suite's name as written on the command line and in files.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Suite::Paper => "paper",
+            Suite::Dense => "dense",
+        }
+    }
+
+    /// The placement rules of one size.
+    pub fn rules(&self, size: SuiteSize) -> SuiteRules {
+        match self {
+            Suite::Paper => SuiteRules::paper(size),
+            Suite::Dense => SuiteRules::dense(size),
+        }
+    }
+
+    /// One cell of the suite: `size`, congestion `level`, layout `layout_seed`.
+    pub fn cell(&self, size: SuiteSize, level: Level, layout_seed: u64) -> Scenario {
+        cell_with_rules(*self, &self.rules(size), size, level, layout_seed)
+    }
+}
+
+impl std::fmt::Display for Suite {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for Suite {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        Suite::ALL
+            .into_iter()
+            .find(|x| x.as_str() == s)
+            .ok_or_else(|| format!("unknown suite `{s}`; expected paper or dense"))
+    }
+}
+
 /// Placement rules of the generator (all distances are surface distances, m).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SuiteRules {
     /// Side of the square workspace centred at the origin (m).
     pub side_m: f64,
-    /// Targets' square half-side as a fraction of the workspace half-side (default 0.85).
+    /// Targets' square half-side as a fraction of the workspace half-side.
     pub target_ring: f64,
-    /// Targets per layout (default 8).
+    /// Share of the targets' square perimeter the targets are spread over, in (0, 1]:
+    /// 1 is the whole ring (starting at (a, 0), counter-clockwise); below 1 an arc centred
+    /// on the start heading (+x).
+    pub target_arc: f64,
+    /// Order the targets so that any first N of them are spread over the arc (bit-reversed
+    /// index order) rather than adjacent; `eval --targets N` flies the first N.
+    pub interleave_targets: bool,
+    /// Targets per layout.
     pub targets: usize,
-    /// Obstacle radius (m, default 0.2).
+    /// Obstacle radius (m).
     pub radius: f64,
+    /// Half-side of the square obstacle field as a fraction of the largest one that keeps
+    /// `target_clearance_m` from the ring, in (0, 1].
+    pub field_frac: f64,
     /// Minimum distance from the start point to any obstacle's swept range (m).
     pub start_clearance_m: f64,
     /// Minimum distance from every target to any obstacle's swept range (m).
@@ -148,38 +220,64 @@ pub struct SuiteRules {
     pub dynamic_static_gap_m: f64,
     /// Movement range length (m): uniform in [min, max].
     pub range_len_m: (f64, f64),
-    /// Moving obstacles' speed (m/s, default 0.25).
-    pub speed: f64,
+    /// Moving obstacles' speed (m/s): uniform in [min, max] per obstacle.
+    pub speed_mps: (f64, f64),
+    /// "No dynamic obstacle approaches from behind": a moving cylinder whose range comes
+    /// within `route_margin_m` of the straight route from the start to a target must
+    /// cross that route, |cos(angle between its motion and the route)| <= this value, in
+    /// [0, 1]; 1 disables the rule.
+    pub route_alignment_max: f64,
+    /// Distance from a route within which the alignment rule applies (m).
+    pub route_margin_m: f64,
 }
 
 impl SuiteRules {
-    /// The rules of a suite size.
-    pub fn for_size(size: SuiteSize) -> Self {
+    /// The `dense` suite's rules of a size.
+    pub fn dense(size: SuiteSize) -> Self {
+        let common = Self {
+            side_m: size.side_m(),
+            target_ring: 0.85,
+            target_arc: 1.0,
+            interleave_targets: false,
+            targets: 8,
+            radius: DEFAULT_CYLINDER_RADIUS,
+            field_frac: 1.0,
+            start_clearance_m: 0.4,
+            target_clearance_m: 0.3,
+            static_gap_m: 0.3,
+            dynamic_static_gap_m: 0.1,
+            range_len_m: (0.5, 1.2),
+            speed_mps: (DEFAULT_OBSTACLE_SPEED, DEFAULT_OBSTACLE_SPEED),
+            route_alignment_max: 1.0,
+            route_margin_m: 0.0,
+        };
         match size {
-            SuiteSize::S5 => Self {
-                side_m: 5.0,
-                target_ring: 0.85,
-                targets: 8,
-                radius: DEFAULT_CYLINDER_RADIUS,
-                start_clearance_m: 0.4,
-                target_clearance_m: 0.3,
-                static_gap_m: 0.3,
-                dynamic_static_gap_m: 0.1,
-                range_len_m: (0.5, 1.2),
-                speed: DEFAULT_OBSTACLE_SPEED,
-            },
-            SuiteSize::S20 => Self {
-                side_m: 20.0,
-                target_ring: 0.85,
-                targets: 8,
-                radius: DEFAULT_CYLINDER_RADIUS,
-                start_clearance_m: 0.6,
-                target_clearance_m: 0.4,
-                static_gap_m: 0.3,
-                dynamic_static_gap_m: 0.1,
-                range_len_m: (1.0, 3.0),
-                speed: DEFAULT_OBSTACLE_SPEED,
-            },
+            SuiteSize::S5 => common,
+            SuiteSize::S20 => {
+                Self { start_clearance_m: 0.6, target_clearance_m: 0.4, range_len_m: (1.0, 3.0), ..common }
+            }
+        }
+    }
+
+    /// The `paper` suite's rules of a size: the `dense` generator's rules with the values
+    /// `trinav calibrate` fitted (configs/calibrate/*.toml, docs/evaluation.md). The
+    /// moving obstacles' mean speed is half the UAV's (the paper's statement) and they
+    /// cross the routes instead of following them (its "not from behind").
+    pub fn paper(size: SuiteSize) -> Self {
+        let dense = Self::dense(size);
+        let common =
+            Self { interleave_targets: true, speed_mps: (0.15, 0.35), route_alignment_max: 0.5, ..dense };
+        let fit = match size {
+            SuiteSize::S5 => PAPER_FIT_5,
+            SuiteSize::S20 => PAPER_FIT_20,
+        };
+        Self {
+            target_ring: fit.target_ring,
+            target_arc: fit.target_arc,
+            start_clearance_m: fit.start_clearance_m,
+            target_clearance_m: fit.target_clearance_m,
+            route_margin_m: fit.route_margin_m,
+            ..common
         }
     }
 
@@ -187,28 +285,118 @@ impl SuiteRules {
     pub fn ring_half_m(&self) -> f64 {
         self.target_ring * 0.5 * self.side_m
     }
+
+    /// Half-side of the square the obstacles are placed in (m).
+    pub fn field_half_m(&self) -> f64 {
+        self.field_frac * (self.ring_half_m() - self.target_clearance_m - self.radius)
+    }
+
+    /// Validates every field; errors name the field and its allowed range.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check_positive("side_m", self.side_m)?;
+        check_positive_at_most("target_ring", self.target_ring, 1.0)?;
+        check_positive_at_most("target_arc", self.target_arc, 1.0)?;
+        if !(1..=64).contains(&self.targets) {
+            return Err(ConfigError::new(
+                "targets",
+                format!("{} is outside the allowed range 1..=64", self.targets),
+            ));
+        }
+        check_positive_at_most("radius", self.radius, 0.25 * self.side_m)?;
+        check_positive_at_most("field_frac", self.field_frac, 1.0)?;
+        let half = 0.5 * self.side_m;
+        // The vehicle's disc must not start inside an obstacle, nor a target's capture disc
+        // lie inside one: both are at most MIN_POINT_CLEARANCE_M in radius.
+        check_range("start_clearance_m", self.start_clearance_m, MIN_POINT_CLEARANCE_M, half)?;
+        check_range("target_clearance_m", self.target_clearance_m, MIN_POINT_CLEARANCE_M, half)?;
+        check_range("static_gap_m", self.static_gap_m, 0.0, half)?;
+        check_range("dynamic_static_gap_m", self.dynamic_static_gap_m, 0.0, half)?;
+        check_pair("range_len_m", self.range_len_m, 0.0, self.side_m)?;
+        check_pair("speed_mps", self.speed_mps, 1e-3, 5.0)?;
+        check_range("route_alignment_max", self.route_alignment_max, 0.0, 1.0)?;
+        check_range("route_margin_m", self.route_margin_m, 0.0, self.side_m)?;
+        if self.field_half_m() <= 0.0 {
+            return Err(ConfigError::new(
+                "target_clearance_m",
+                format!(
+                    "leaves no room for obstacles inside the ring (half-side {:.3} m, radius {} m)",
+                    self.ring_half_m(),
+                    self.radius
+                ),
+            ));
+        }
+        Ok(())
+    }
 }
 
-/// One cell of the paper suite: `size`, congestion `level`, layout `layout_seed`.
-pub fn paper_cell(size: SuiteSize, level: Level, layout_seed: u64) -> Scenario {
+/// Smallest start and target clearance (m): the capture radius, which also exceeds the
+/// default body radius.
+pub const MIN_POINT_CLEARANCE_M: f64 = DEFAULT_CAPTURE_RADIUS;
+
+/// The fitted values of one size of the `paper` suite: the best candidates of
+/// `trinav calibrate --space configs/calibrate/paper-5.toml,configs/calibrate/paper-20.toml`.
+struct PaperFit {
+    target_ring: f64,
+    target_arc: f64,
+    start_clearance_m: f64,
+    target_clearance_m: f64,
+    route_margin_m: f64,
+}
+
+/// 5 x 5 m: targets on the half of a 2.125 m ring that lies ahead, obstacles at least 1.2 m
+/// from the start.
+const PAPER_FIT_5: PaperFit = PaperFit {
+    target_ring: 0.85,
+    target_arc: 0.5,
+    start_clearance_m: 1.2,
+    target_clearance_m: 0.15,
+    route_margin_m: 0.5,
+};
+/// 20 x 20 m: targets all around a 7.2 m ring.
+const PAPER_FIT_20: PaperFit = PaperFit {
+    target_ring: 0.72,
+    target_arc: 1.0,
+    start_clearance_m: 0.6,
+    target_clearance_m: 0.4,
+    route_margin_m: 1.0,
+};
+
+fn check_pair(field: &str, (lo, hi): (f64, f64), min: f64, max: f64) -> Result<(), ConfigError> {
+    check_range(&format!("{field}[0]"), lo, min, max)?;
+    check_range(&format!("{field}[1]"), hi, lo, max)
+}
+
+/// One cell of `suite`, generated under `rules` (the suite's own, or a calibration
+/// candidate's). The random stream depends on the suite, size, level and seed only.
+pub fn cell_with_rules(
+    suite: Suite,
+    rules: &SuiteRules,
+    size: SuiteSize,
+    level: Level,
+    layout_seed: u64,
+) -> Scenario {
     let (ns, nd) = level.counts(size);
     let mut rng = ChaCha8Rng::seed_from_u64(layout_seed);
-    rng.set_stream(0x5u64 << 32 | (size.side_m() as u64) << 8 | level.code());
-    generate(&format!("paper-{size}-{level}-{layout_seed}"), &SuiteRules::for_size(size), ns, nd, &mut rng)
+    // The dense suite keeps the stream it always had, so its layouts are unchanged.
+    let family = match suite {
+        Suite::Dense => 0x5u64,
+        Suite::Paper => 0x6u64,
+    };
+    rng.set_stream(family << 32 | (size.side_m() as u64) << 8 | level.code());
+    generate(&format!("{suite}-{size}-{level}-{layout_seed}"), rules, ns, nd, &mut rng)
 }
 
 /// The paper's training world: 20 x 20 m, 16 static cylinders of radius 0.2 m, start at
-/// the centre, eight targets on the perimeter ring.
+/// the centre, eight targets on the perimeter ring (the `dense` suite's rules).
 pub fn training_world(seed: u64) -> Scenario {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     rng.set_stream(0x7u64 << 32);
-    generate(&format!("training-{seed}"), &SuiteRules::for_size(SuiteSize::S20), 16, 0, &mut rng)
+    generate(&format!("training-{seed}"), &SuiteRules::dense(SuiteSize::S20), 16, 0, &mut rng)
 }
 
 /// Generates a layout with `n_static` static and `n_dynamic` moving cylinders under `rules`.
-/// Deterministic in `rng`. Falls back to fewer tries per obstacle never; if the rules are
-/// too tight for the counts it keeps restarting with fresh draws (bounded), then places
-/// as many obstacles as fit.
+/// Deterministic in `rng`. If the rules are too tight for the counts it restarts with
+/// fresh draws (at most 100 times), then keeps the attempt that placed the most obstacles.
 pub fn generate(
     name: &str,
     rules: &SuiteRules,
@@ -216,21 +404,12 @@ pub fn generate(
     n_dynamic: usize,
     rng: &mut ChaCha8Rng,
 ) -> Scenario {
-    let a = rules.ring_half_m();
-    let perim = 8.0 * a;
-    let offset = rng.random::<f64>() * perim / rules.targets as f64;
-    let targets: Vec<Target> = (0..rules.targets)
-        .map(|k| {
-            let p = ring_point(a, offset + k as f64 * perim / rules.targets as f64);
-            Target { x: p.x, y: p.y, radius: DEFAULT_CAPTURE_RADIUS }
-        })
-        .collect();
-    let field = a - rules.target_clearance_m - rules.radius;
+    let targets = place_targets(rules, rng);
     let start = Vec2::new(0.0, 0.0);
     let mut best: Vec<ObstacleSpec> = Vec::new();
     for _attempt in 0..100 {
         let mut obs: Vec<ObstacleSpec> = Vec::with_capacity(n_static + n_dynamic);
-        let ok = place(rules, n_static, n_dynamic, field, start, &targets, rng, &mut obs);
+        let ok = place(rules, n_static, n_dynamic, start, &targets, rng, &mut obs);
         if ok {
             best = obs;
             break;
@@ -250,6 +429,33 @@ pub fn generate(
     sc
 }
 
+/// Targets evenly spaced along the arc, with a seeded offset of up to one spacing.
+fn place_targets(rules: &SuiteRules, rng: &mut ChaCha8Rng) -> Vec<Target> {
+    let a = rules.ring_half_m();
+    let perim = 8.0 * a;
+    let n = rules.targets;
+    let arc = rules.target_arc * perim;
+    // A whole ring has no middle: it starts at (a, 0). An arc is centred on +x, ahead.
+    let first = if rules.target_arc < 1.0 { -0.5 * arc } else { 0.0 };
+    let offset = rng.random::<f64>() * arc / n as f64;
+    let at = |k: usize| {
+        let p = ring_point(a, first + offset + k as f64 * arc / n as f64);
+        Target { x: p.x, y: p.y, radius: DEFAULT_CAPTURE_RADIUS }
+    };
+    if rules.interleave_targets {
+        bit_reversed_order(n).into_iter().map(at).collect()
+    } else {
+        (0..n).map(at).collect()
+    }
+}
+
+/// 0..n in bit-reversed order of their ceil(log2 n)-bit indices (0, 4, 2, 6, 1, 5, 3, 7
+/// for n = 8), skipping indices >= n: every prefix is spread over the whole range.
+fn bit_reversed_order(n: usize) -> Vec<usize> {
+    let bits = usize::BITS - (n.max(2) - 1).leading_zeros();
+    (0..1usize << bits).map(|i| i.reverse_bits() >> (usize::BITS - bits)).filter(|&i| i < n).collect()
+}
+
 /// Point at arc length `s` along the square of half-side `a`, starting at (a, 0), CCW.
 fn ring_point(a: f64, s: f64) -> Vec2 {
     let s = s.rem_euclid(8.0 * a);
@@ -267,18 +473,46 @@ fn ring_point(a: f64, s: f64) -> Vec2 {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
+/// Shortest distance between two segments (zero where they cross).
+fn segment_distance(p: (Vec2, Vec2), q: (Vec2, Vec2)) -> f64 {
+    let side = |a: Vec2, b: Vec2, c: Vec2| (b - a).cross(c - a);
+    let crosses =
+        side(p.0, p.1, q.0) * side(p.0, p.1, q.1) < 0.0 && side(q.0, q.1, p.0) * side(q.0, q.1, p.1) < 0.0;
+    if crosses {
+        return 0.0;
+    }
+    point_segment_distance(p.0, q.0, q.1)
+        .min(point_segment_distance(p.1, q.0, q.1))
+        .min(point_segment_distance(q.0, p.0, p.1))
+        .min(point_segment_distance(q.1, p.0, p.1))
+}
+
+/// Whether a moving cylinder from `from` to `to` crosses every start-target route it
+/// comes near steeply enough (the "not from behind" rule).
+fn crosses_routes(rules: &SuiteRules, from: Vec2, to: Vec2, start: Vec2, targets: &[Target]) -> bool {
+    if rules.route_alignment_max >= 1.0 {
+        return true;
+    }
+    let motion = to - from;
+    let len = motion.norm();
+    targets.iter().all(|t| {
+        let route = t.position() - start;
+        let near = segment_distance((from, to), (start, t.position())) - rules.radius <= rules.route_margin_m;
+        !near || motion.dot(route).abs() <= rules.route_alignment_max * len * route.norm()
+    })
+}
+
 fn place(
     rules: &SuiteRules,
     n_static: usize,
     n_dynamic: usize,
-    field: f64,
     start: Vec2,
     targets: &[Target],
     rng: &mut ChaCha8Rng,
     obs: &mut Vec<ObstacleSpec>,
 ) -> bool {
     let r = rules.radius;
+    let field = rules.field_half_m();
     let clear_of_points = |sw: &Segment| {
         let s = Shape::Segment(*sw);
         s.surface_distance(start) >= rules.start_clearance_m
@@ -304,6 +538,7 @@ fn place(
         }
     }
     let n_st = obs.len();
+    let (v_lo, v_hi) = rules.speed_mps;
     for _ in 0..n_dynamic {
         let mut placed = false;
         for _ in 0..1000 {
@@ -311,11 +546,16 @@ fn place(
             let len = rules.range_len_m.0 + rng.random::<f64>() * (rules.range_len_m.1 - rules.range_len_m.0);
             let ang = rng.random::<f64>() * 2.0 * PI;
             let phase = rng.random::<f64>();
+            // A fixed speed draws nothing, which keeps the dense suite's stream as it was.
+            let speed = if v_hi > v_lo { v_lo + rng.random::<f64>() * (v_hi - v_lo) } else { v_lo };
             let to = c + Vec2::from_angle(ang) * len;
             if to.x.abs() > field || to.y.abs() > field {
                 continue;
             }
-            let o = ObstacleSpec::linear(c.x, c.y, r, to, rules.speed, phase);
+            if !crosses_routes(rules, c, to, start, targets) {
+                continue;
+            }
+            let o = ObstacleSpec::linear(c.x, c.y, r, to, speed, phase);
             let sw = o.swept();
             if !clear_of_points(&sw) {
                 continue;
@@ -342,22 +582,40 @@ fn place(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::obstacle::Motion;
 
     #[test]
     fn counts_and_determinism() {
-        for size in SuiteSize::ALL {
-            for level in Level::ALL {
-                let a = paper_cell(size, level, 7);
-                let b = paper_cell(size, level, 7);
-                assert_eq!(a, b);
-                let (ns, nd) = level.counts(size);
-                assert_eq!(a.obstacles.iter().filter(|o| !o.is_dynamic()).count(), ns, "{size} {level}");
-                assert_eq!(a.obstacles.iter().filter(|o| o.is_dynamic()).count(), nd, "{size} {level}");
-                assert_eq!(a.targets.len(), 8);
-                a.validate().unwrap();
+        for suite in Suite::ALL {
+            for size in SuiteSize::ALL {
+                for level in Level::ALL {
+                    let a = suite.cell(size, level, 7);
+                    let b = suite.cell(size, level, 7);
+                    assert_eq!(a, b);
+                    let (ns, nd) = level.counts(size);
+                    assert_eq!(
+                        a.obstacles.iter().filter(|o| !o.is_dynamic()).count(),
+                        ns,
+                        "{suite} {size} {level}"
+                    );
+                    assert_eq!(
+                        a.obstacles.iter().filter(|o| o.is_dynamic()).count(),
+                        nd,
+                        "{suite} {size} {level}"
+                    );
+                    assert_eq!(a.targets.len(), 8);
+                    a.validate().unwrap();
+                }
             }
+            assert_ne!(
+                suite.cell(SuiteSize::S20, Level::High, 1),
+                suite.cell(SuiteSize::S20, Level::High, 2)
+            );
         }
-        assert_ne!(paper_cell(SuiteSize::S20, Level::High, 1), paper_cell(SuiteSize::S20, Level::High, 2));
+        assert_ne!(
+            Suite::Paper.cell(SuiteSize::S5, Level::High, 1),
+            Suite::Dense.cell(SuiteSize::S5, Level::High, 1)
+        );
         let tw = training_world(3);
         assert_eq!(tw.obstacles.len(), 16);
         assert!(tw.obstacles.iter().all(|o| !o.is_dynamic() && o.radius() == 0.2));
@@ -365,12 +623,83 @@ mod tests {
 
     #[test]
     fn targets_on_ring() {
-        let sc = paper_cell(SuiteSize::S20, Level::Low, 1);
-        let a = 0.85 * 10.0;
-        for t in &sc.targets {
-            let on = ((t.x.abs() - a).abs() < 1e-9 && t.y.abs() <= a + 1e-9)
-                || ((t.y.abs() - a).abs() < 1e-9 && t.x.abs() <= a + 1e-9);
-            assert!(on, "{t:?}");
+        for suite in Suite::ALL {
+            let sc = suite.cell(SuiteSize::S20, Level::Low, 1);
+            let a = suite.rules(SuiteSize::S20).ring_half_m();
+            for t in &sc.targets {
+                let on = ((t.x.abs() - a).abs() < 1e-9 && t.y.abs() <= a + 1e-9)
+                    || ((t.y.abs() - a).abs() < 1e-9 && t.x.abs() <= a + 1e-9);
+                assert!(on, "{suite} {t:?}");
+            }
         }
+    }
+
+    #[test]
+    fn an_arc_of_targets_lies_ahead_and_its_prefixes_spread_over_it() {
+        let rules =
+            SuiteRules { target_arc: 0.25, interleave_targets: true, ..SuiteRules::dense(SuiteSize::S5) };
+        let a = rules.ring_half_m();
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let t = place_targets(&rules, &mut rng);
+        // A quarter of the ring centred on +x is its right-hand side: x = a, |y| <= a.
+        assert!(t.iter().all(|t| (t.x - a).abs() < 1e-9 && t.y.abs() <= a + 1e-9), "{t:?}");
+        // The first two are half the arc apart; without interleaving they are neighbours.
+        assert!((t[0].y - t[1].y).abs() > 0.9 * a, "{t:?}");
+        assert_eq!(bit_reversed_order(8), vec![0, 4, 2, 6, 1, 5, 3, 7]);
+        assert_eq!(bit_reversed_order(5), vec![0, 4, 2, 1, 3]);
+        assert_eq!(bit_reversed_order(1), vec![0]);
+    }
+
+    #[test]
+    fn movers_near_a_route_cross_it() {
+        let rules = SuiteRules::paper(SuiteSize::S20);
+        for seed in 0..20 {
+            let sc = Suite::Paper.cell(SuiteSize::S20, Level::High, seed);
+            for o in sc.obstacles.iter().filter(|o| o.is_dynamic()) {
+                let (from, to) = o.movement_range();
+                assert!(
+                    crosses_routes(&rules, from, to, Vec2::new(0.0, 0.0), &sc.targets),
+                    "seed {seed}: {o:?}"
+                );
+                let ObstacleSpec::Cylinder { motion: Some(Motion::Linear { speed, .. }), .. } = o else {
+                    panic!("{o:?}")
+                };
+                assert!((rules.speed_mps.0..=rules.speed_mps.1).contains(speed), "{speed}");
+            }
+        }
+        // A mover along the +x route is refused, one across it is kept.
+        let t = [Target { x: 5.0, y: 0.0, radius: 0.1 }];
+        let o = Vec2::new(0.0, 0.0);
+        assert!(!crosses_routes(&rules, Vec2::new(2.0, 0.1), Vec2::new(3.0, 0.1), o, &t));
+        assert!(crosses_routes(&rules, Vec2::new(2.5, -0.5), Vec2::new(2.5, 0.5), o, &t));
+        assert!(
+            segment_distance(
+                (Vec2::new(0.0, -1.0), Vec2::new(0.0, 1.0)),
+                (Vec2::new(-1.0, 0.0), Vec2::new(1.0, 0.0))
+            ) == 0.0
+        );
+    }
+
+    #[test]
+    fn bad_rules_are_refused_by_name() {
+        let ok = SuiteRules::paper(SuiteSize::S5);
+        for s in Suite::ALL {
+            for size in SuiteSize::ALL {
+                s.rules(size).validate().unwrap();
+            }
+        }
+        let cases: [(SuiteRules, &str); 6] = [
+            (SuiteRules { target_arc: 0.0, ..ok }, "target_arc"),
+            (SuiteRules { field_frac: 1.5, ..ok }, "field_frac"),
+            (SuiteRules { speed_mps: (0.3, 0.2), ..ok }, "speed_mps[1]"),
+            (SuiteRules { route_alignment_max: f64::NAN, ..ok }, "route_alignment_max"),
+            (SuiteRules { target_clearance_m: 2.2, ..ok }, "target_clearance_m"),
+            (SuiteRules { target_clearance_m: 0.0, ..ok }, "target_clearance_m"),
+        ];
+        for (r, field) in cases {
+            assert_eq!(r.validate().unwrap_err().field, field);
+        }
+        assert_eq!("dense".parse::<Suite>(), Ok(Suite::Dense));
+        assert!("papr".parse::<Suite>().unwrap_err().contains("expected paper or dense"));
     }
 }

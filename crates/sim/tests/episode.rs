@@ -2,8 +2,8 @@
 
 use trinav_core::{GoalPlanner, GoalPlannerConfig, Planner, PlannerInput, Vec2};
 use trinav_sim::{
-    paper_cell, read_trace, run_episode, run_episode_with, write_trace, EpisodeOptions, Level, ObstacleSpec,
-    Scenario, Sim, SimOptions, StartPose, SuiteSize, Target, Termination, TraceHeader, Workspace,
+    read_trace, run_episode, run_episode_with, write_trace, EpisodeOptions, Level, ObstacleSpec, Scenario,
+    Sim, SimOptions, StartPose, Suite, SuiteSize, Target, Termination, TraceHeader, Workspace,
 };
 
 fn goal() -> GoalPlanner {
@@ -118,7 +118,7 @@ fn trace_bytes(sc: &Scenario, target: usize, seed: u64, dir: &std::path::Path, t
 fn same_seed_same_trace_across_runs_and_thread_counts() {
     let dir = std::env::temp_dir().join(format!("trinav-sim-det-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let mut sc = paper_cell(SuiteSize::S5, Level::High, 3);
+    let mut sc = Suite::Dense.cell(SuiteSize::S5, Level::High, 3);
     sc.sensors.dropout_prob = 0.05;
     sc.sensors.pose_noise_xy_std = 0.01;
     let jobs: Vec<(usize, u64)> = (0..8).map(|k| (k % 8, 100 + k as u64)).collect();
@@ -143,7 +143,7 @@ fn same_seed_same_trace_across_runs_and_thread_counts() {
 fn trace_has_the_documented_names() {
     let dir = std::env::temp_dir().join(format!("trinav-sim-names-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let sc = paper_cell(SuiteSize::S5, Level::Low, 1);
+    let sc = Suite::Dense.cell(SuiteSize::S5, Level::Low, 1);
     let bytes = trace_bytes(&sc, 0, 1, &dir, "n");
     let text = String::from_utf8(bytes).unwrap();
     let lines: Vec<serde_json::Value> = text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();

@@ -3,7 +3,7 @@
 //! intended, say so in the commit and update the constant to the printed value.
 
 use trinav_core::{GoalPlanner, GoalPlannerConfig};
-use trinav_sim::{paper_cell, run_episode_with, EpisodeOptions, Level, Sim, SimOptions, SuiteSize};
+use trinav_sim::{run_episode_with, EpisodeOptions, Level, Sim, SimOptions, Suite, SuiteSize};
 
 fn fnv(h: &mut u64, x: f64) {
     for b in x.to_bits().to_le_bytes() {
@@ -13,7 +13,7 @@ fn fnv(h: &mut u64, x: f64) {
 }
 
 fn digest(dynamics: trinav_sim::DynamicsKind) -> (u64, usize) {
-    let scenario = paper_cell(SuiteSize::S20, Level::High, 1);
+    let scenario = Suite::Dense.cell(SuiteSize::S20, Level::High, 1);
     let mut sim = Sim::new(&scenario, 0, &SimOptions { dynamics, sensor_noise: true, seed: 7 }).unwrap();
     let mut planner = GoalPlanner::new(GoalPlannerConfig::default()).unwrap();
     let ep = run_episode_with(&mut sim, &mut planner, &EpisodeOptions { record: true, time_planner: false })

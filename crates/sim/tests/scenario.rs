@@ -1,7 +1,7 @@
 //! Scenario files: round trip, defaults, and errors that name the field.
 
 use proptest::prelude::*;
-use trinav_sim::{paper_cell, training_world, Level, Scenario, ScenarioError, SuiteSize};
+use trinav_sim::{training_world, Level, Scenario, ScenarioError, Suite, SuiteSize};
 
 const GOOD: &str = r#"
 name = "demo"
@@ -133,7 +133,7 @@ fn malformed_files_are_errors_not_panics() {
 #[test]
 fn suite_cells_round_trip_through_toml() {
     for size in SuiteSize::ALL {
-        let sc = paper_cell(size, Level::High, 11);
+        let sc = Suite::Dense.cell(size, Level::High, 11);
         assert_eq!(Scenario::from_toml_str(&sc.to_toml_string()).unwrap(), sc);
     }
     let tw = training_world(1);
@@ -147,7 +147,7 @@ proptest! {
     #[test]
     fn suite_never_blocks_start_or_targets(seed in any::<u64>(), big in any::<bool>(), lv in 0usize..4) {
         let size = if big { SuiteSize::S20 } else { SuiteSize::S5 };
-        let sc = paper_cell(size, Level::ALL[lv], seed);
+        let sc = Suite::Dense.cell(size, Level::ALL[lv], seed);
         prop_assert!(sc.validate().is_ok());
         let br = sc.vehicle.body_radius;
         let start = trinav_core::Vec2::new(sc.start.x, sc.start.y);

@@ -6,7 +6,7 @@ use anyhow::Result;
 use std::path::PathBuf;
 use trinav_eval::registry::{default_policies_dir, Registry, ALL_METHODS};
 use trinav_eval::runner::PlannerFactory;
-use trinav_sim::{paper_cell, run_episode, Level, Sim, SimOptions, SuiteSize};
+use trinav_sim::{run_episode, Level, Sim, SimOptions, Suite, SuiteSize};
 
 /// Arguments of `trinav bench planners`.
 #[derive(clap::Args)]
@@ -46,7 +46,7 @@ pub fn run(args: Args) -> Result<()> {
         for size in [SuiteSize::S5, SuiteSize::S20] {
             let mut times = Vec::new();
             for layout in 0..args.layouts {
-                let scenario = paper_cell(size, Level::High, layout);
+                let scenario = Suite::Dense.cell(size, Level::High, layout);
                 let mut planner = registry.make(m, &scenario)?;
                 let mut sim = Sim::new(&scenario, 0, &SimOptions { seed: layout, ..Default::default() })?;
                 let ep = run_episode(&mut sim, planner.as_mut())?;

@@ -2,8 +2,7 @@
 
 use trinav_core::{GoalPlanner, GoalPlannerConfig};
 use trinav_sim::{
-    bench::scaling_world, bench::steps_per_second, paper_cell, DynamicsKind, Level, Sim, SimOptions,
-    SuiteSize,
+    bench::scaling_world, bench::steps_per_second, DynamicsKind, Level, Sim, SimOptions, Suite, SuiteSize,
 };
 
 /// Arguments of `trinav bench sim`.
@@ -23,7 +22,7 @@ pub struct Args {
 /// Runs the benchmark.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let goal = || GoalPlanner::new(GoalPlannerConfig::default());
-    let sc = paper_cell(SuiteSize::S20, Level::High, 1);
+    let sc = Suite::Dense.cell(SuiteSize::S20, Level::High, 1);
     let mut sim = Sim::new(&sc, 0, &SimOptions::default())?;
     let kin = steps_per_second(&mut sim, &mut goal()?, args.steps);
     let quad = match Sim::new(&sc, 0, &SimOptions { dynamics: DynamicsKind::Quadrotor, ..Default::default() })

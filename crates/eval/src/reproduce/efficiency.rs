@@ -8,7 +8,7 @@ use std::fmt::Write;
 use std::path::Path;
 use std::time::Instant;
 use trinav_ppo::Policy;
-use trinav_sim::{paper_cell, run_episode, Level, Sim, SimOptions, SuiteSize};
+use trinav_sim::{run_episode, Level, Sim, SimOptions, Suite, SuiteSize};
 
 /// Measured figures of one policy.
 #[derive(Debug, Clone, PartialEq)]
@@ -70,7 +70,7 @@ pub fn measure(method: &str, checkpoint: &Path, calls: usize) -> Result<Efficien
             lat.push(dt * 1e3);
         }
     }
-    let scenario = paper_cell(SuiteSize::S20, Level::High, 0);
+    let scenario = Suite::Paper.cell(SuiteSize::S20, Level::High, 0);
     let mut planner = learned_planner(policy.clone(), method, &scenario)?;
     let mut sim = Sim::new(&scenario, 0, &SimOptions { seed: 0, ..SimOptions::default() })?;
     let ep = run_episode(&mut sim, &mut planner)?;

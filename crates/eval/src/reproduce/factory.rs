@@ -3,7 +3,7 @@
 //! variants, S-shape settings), so CSV method names stay short and path-free.
 
 use crate::registry::Registry;
-use crate::runner::PlannerFactory;
+use crate::runner::{PlannerFactory, Sources};
 use anyhow::Result;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -57,6 +57,20 @@ impl PlannerFactory for ReproFactory<'_> {
                 })
             }
             None => self.registry.make(method, scenario),
+        }
+    }
+
+    fn sources(&self, method: &str) -> Result<Sources> {
+        match self.aliases.get(method) {
+            Some(a) => {
+                let mut out = Sources::new();
+                crate::registry::checkpoint_sources(&a.checkpoint, &mut out)?;
+                if let Some(s) = &a.sshape {
+                    out.insert("sshape".into(), serde_json::to_string(s)?);
+                }
+                Ok(out)
+            }
+            None => self.registry.sources(method),
         }
     }
 }

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use trinav_core::Planner;
 use trinav_nav::LearnedPlanner;
 use trinav_planners::{SShape, SShapeConfig};
-use trinav_sim::{paper_cell, run_episode, Level, ObstacleSpec, Scenario, Sim, SimOptions, SuiteSize};
+use trinav_sim::{run_episode, Level, ObstacleSpec, Scenario, Sim, SimOptions, Suite, SuiteSize};
 use trinav_viz::bars::{write_bars, BarChart, BarConfig, BarSeries, Whisker};
 use trinav_viz::grid_panel::{render_grid_panel, GridPanel, PanelCircle, PanelEnv, PanelWall};
 use trinav_viz::scene::{Scene, SceneCircle, SceneDynamic, SceneTrajectory, SceneWall};
@@ -68,12 +68,12 @@ fn suite_size(size: u32) -> Result<SuiteSize> {
     }
 }
 
-/// The eight suite cells (layout `seed`) as PNGs: the paper's test-environment figure.
-pub fn suite_layouts(dir: &Path, seed: u64) -> Result<Vec<Figure>> {
+/// The eight cells of `suite` (layout `seed`) as PNGs: the paper's test-environment figure.
+pub fn suite_layouts(dir: &Path, suite: Suite, seed: u64) -> Result<Vec<Figure>> {
     let mut v = Vec::new();
     for size in [5u32, 20] {
         for level in Level::ALL {
-            let sc = paper_cell(suite_size(size)?, level, seed);
+            let sc = suite.cell(suite_size(size)?, level, seed);
             let mut scene = scene_of(&sc, Vec::new());
             scene.title = format!("{size} x {size} m, {level}");
             let png = dir.join(format!("suite_{size}_{level}.png"));
@@ -139,8 +139,11 @@ pub fn trajectories(
     }
     let cfg = TrajectoryConfig {
         title: match &inst.world {
-            World::Suite { size, level, layout_seed } => {
-                format!("{size} x {size} m {level}, layout {layout_seed}, target {}", inst.target)
+            World::Suite { suite, size, level, layout_seed } => {
+                format!(
+                    "{suite} suite, {size} x {size} m {level}, layout {layout_seed}, target {}",
+                    inst.target
+                )
             }
             World::File { scenario, repeat } => {
                 format!("{scenario}, repeat {repeat}, target {}", inst.target)

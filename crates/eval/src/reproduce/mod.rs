@@ -10,8 +10,9 @@
 //! 4. model efficiency (measured every run),
 //! 5. figures (`<out>/figures/`).
 //!
-//! A method's rows are dropped from a CSV when its checkpoint changed since they were
-//! written (`sources.json` beside each CSV records a fingerprint per method).
+//! Each stage directory holds a manifest (crate::manifest) of what decided its episodes. A
+//! method's rows are flown again when the files it reads changed (a retrained checkpoint);
+//! any other difference (binary, suite rules, ...) is refused unless `restart` is set.
 
 pub mod ablation;
 pub mod efficiency;
@@ -19,6 +20,7 @@ pub mod factory;
 pub mod figures;
 pub mod tables;
 
+use crate::manifest::{self, Manifest};
 use crate::paper::{self, LabelledTable};
 use crate::registry::{paper_name, Registry, LEARNED_METHODS};
 use crate::runner::{instances, read_rows, run_eval, EpisodeRow, EvalSpec, Files, Instance};
@@ -33,7 +35,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 use trinav_nav::presets::{preset, PAPER_STEPS};
 use trinav_planners::SShapeConfig;
-use trinav_sim::{DynamicsKind, Level};
+use trinav_sim::{DynamicsKind, Level, Suite};
 use trinav_viz::bars::Whisker;
 
 /// What to run.
@@ -41,6 +43,10 @@ use trinav_viz::bars::Whisker;
 pub struct Plan {
     /// Quick mode (fewer instances, no long training); only changes the report's wording.
     pub quick: bool,
+    /// Suite of every stage (environment comparison, ablations, S-shape, figures).
+    pub suite: Suite,
+    /// Also run the environment comparison on the `dense` suite, as a second table.
+    pub dense_env: bool,
     /// Environment comparison: world sizes (5, 20).
     pub env_sizes: Vec<u32>,
     /// Environment comparison: levels.
@@ -81,6 +87,8 @@ impl Plan {
     pub fn quick() -> Self {
         Plan {
             quick: true,
+            suite: Suite::Paper,
+            dense_env: true,
             env_sizes: vec![5, 20],
             env_levels: Level::ALL.to_vec(),
             env_methods: ENV_METHODS.iter().map(|s| s.to_string()).collect(),
@@ -112,7 +120,12 @@ impl Plan {
 
     /// Instances of one cell.
     pub fn cell_instances(&self, size: u32, level: Level) -> Vec<Instance> {
-        instances(&[size], &[level], self.first_layout, self.layouts, self.targets)
+        self.cell_instances_in(self.suite, size, level)
+    }
+
+    /// Instances of one cell of `suite`.
+    pub fn cell_instances_in(&self, suite: Suite, size: u32, level: Level) -> Vec<Instance> {
+        instances(suite, &[size], &[level], self.first_layout, self.layouts, self.targets)
     }
 }
 
@@ -129,6 +142,9 @@ pub struct Options {
     pub plan: Plan,
     /// The command line, printed in the report.
     pub command: String,
+    /// Start every stage directory over instead of refusing results flown with other
+    /// settings.
+    pub restart: bool,
 }
 
 /// Progress reporting (the binary draws bars; tests stay silent).
@@ -173,62 +189,49 @@ struct StageTime {
     episodes_run: usize,
 }
 
-/// A checkpoint's fingerprint: path, size and modification time of its weights.
-fn fingerprint(dir: &Path) -> String {
-    let f = dir.join("model.safetensors");
-    let meta = std::fs::metadata(&f).ok();
-    let len = meta.as_ref().map(|m| m.len()).unwrap_or(0);
-    let mtime = meta
-        .and_then(|m| m.modified().ok())
-        .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
-        .map(|d| d.as_secs())
-        .unwrap_or(0);
-    format!("{}:{len}:{mtime}", dir.display())
-}
-
-/// Runs `methods` (name, fingerprint) on `insts` into `dir/episodes.csv`, dropping rows of
-/// methods whose fingerprint changed.
+/// Runs `methods` on `insts` into `dir/episodes.csv`. Rows of a method whose sources
+/// (checkpoint digests, S-shape setting) changed since they were flown are flown again;
+/// any other difference from the directory's manifest is refused unless `restart`.
+#[allow(clippy::too_many_arguments)]
 fn eval_stage(
     name: &str,
     dir: &Path,
-    methods: &[(String, String)],
+    methods: &[String],
     insts: &[Instance],
     factory: &ReproFactory<'_>,
+    restart: bool,
     progress: &dyn Progress,
     times: &mut Vec<StageTime>,
 ) -> Result<Vec<EpisodeRow>> {
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     let csv = dir.join("episodes.csv");
-    let src_path = dir.join("sources.json");
-    let mut sources: BTreeMap<String, String> = std::fs::read_to_string(&src_path)
-        .ok()
-        .and_then(|s| serde_json::from_str(&s).ok())
-        .unwrap_or_default();
-    let stale: Vec<&String> = methods
-        .iter()
-        .filter(|(m, fp)| sources.get(m).is_some_and(|old| old != fp))
-        .map(|(m, _)| m)
-        .collect();
-    let existing = read_rows(&csv)?;
-    if !stale.is_empty() {
-        progress.log(&format!("{name}: checkpoints changed for {stale:?}; re-evaluating them"));
-        let mut s = EpisodeRow::header().to_string();
-        for r in existing.iter().filter(|r| !stale.contains(&&r.method)) {
-            s.push_str(&r.to_line());
-        }
-        crate::io::write_atomic(&csv, s.as_bytes())?;
-    }
-    for (m, fp) in methods {
-        sources.insert(m.clone(), fp.clone());
-    }
-    crate::io::write_atomic(&src_path, serde_json::to_string_pretty(&sources)?.as_bytes())?;
     let spec = EvalSpec {
-        methods: methods.iter().map(|(m, _)| m.clone()).collect(),
+        methods: methods.to_vec(),
         instances: insts.to_vec(),
         files: Files::new(),
         dynamics: DynamicsKind::Kinematic,
         sensor_noise: true,
     };
+    let new = Manifest::of(&spec, factory)?;
+    let manifest_path = dir.join(manifest::MANIFEST_FILE);
+    if let (false, Some(mut old)) = (restart, manifest::read(&manifest_path)?) {
+        let stale: Vec<String> = methods
+            .iter()
+            .filter(|m| old.methods.get(*m).is_some_and(|o| Some(o) != new.methods.get(*m)))
+            .cloned()
+            .collect();
+        if !stale.is_empty() {
+            progress.log(&format!("{name}: checkpoints changed for {stale:?}; re-evaluating them"));
+            let mut s = EpisodeRow::header().to_string();
+            for r in read_rows(&csv)?.iter().filter(|r| !stale.contains(&r.method)) {
+                s.push_str(&r.to_line());
+            }
+            crate::io::write_atomic(&csv, s.as_bytes())?;
+            old.methods.retain(|m, _| !stale.contains(m));
+            crate::io::write_atomic(&manifest_path, serde_json::to_string_pretty(&old)?.as_bytes())?;
+        }
+    }
+    manifest::claim(dir, &new, restart)?;
     let before = read_rows(&csv)?.len();
     let total = spec.methods.len() * spec.instances.len();
     let t0 = Instant::now();
@@ -297,16 +300,13 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
     let mut report = String::new();
 
     // ---- 1. Environment comparison --------------------------------------------------
-    let mut env_methods: Vec<(String, String)> = Vec::new();
+    let mut env_methods: Vec<String> = Vec::new();
     let mut unavailable = Vec::new();
     for m in &plan.env_methods {
-        if LEARNED_METHODS.iter().any(|(x, _)| x == m) {
-            match ck_of(m) {
-                Some(ck) => env_methods.push((m.clone(), fingerprint(&ck))),
-                None => unavailable.push(m.clone()),
-            }
+        if LEARNED_METHODS.iter().any(|(x, _)| x == m) && ck_of(m).is_none() {
+            unavailable.push(m.clone());
         } else {
-            env_methods.push((m.clone(), "builtin".into()));
+            env_methods.push(m.clone());
         }
     }
     if !unavailable.is_empty() {
@@ -321,7 +321,7 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
         .iter()
         .flat_map(|&s| plan.env_levels.iter().flat_map(move |&l| plan.cell_instances(s, l)))
         .collect();
-    let method_order: Vec<String> = env_methods.iter().map(|(m, _)| m.clone()).collect();
+    let method_order: Vec<String> = env_methods.clone();
     let mut env_rows: Vec<EpisodeRow> = Vec::new();
     let env_cells: Vec<CellSummary> = if env_methods.is_empty() || env_insts.is_empty() {
         Vec::new()
@@ -332,6 +332,7 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
             &env_methods,
             &env_insts,
             &factory,
+            opts.restart,
             progress,
             &mut times,
         )?;
@@ -409,6 +410,48 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
         }
     }
 
+    if !env_cells.is_empty() {
+        report.push_str(&crate::summary::layouts_markdown(&env_cells, Some(&crate::summary::paper_success)));
+        report.push('\n');
+    }
+    if plan.dense_env && plan.suite != Suite::Dense && !env_methods.is_empty() {
+        let insts: Vec<Instance> = plan
+            .env_sizes
+            .iter()
+            .flat_map(|&s| {
+                plan.env_levels.iter().flat_map(move |&l| plan.cell_instances_in(Suite::Dense, s, l))
+            })
+            .collect();
+        let dir = out.join("env-dense");
+        let rows = eval_stage(
+            "environment comparison, dense suite",
+            &dir,
+            &env_methods,
+            &insts,
+            &factory,
+            opts.restart,
+            progress,
+            &mut times,
+        )?;
+        let cells = summarise(&rows, &method_order);
+        crate::io::write_atomic(&dir.join("summary.csv"), to_csv(&cells).as_bytes())?;
+        let _ = writeln!(
+            report,
+            "### The dense suite
+"
+        );
+        let _ = writeln!(
+            report,
+            "The same methods and instances on the `dense` suite (obstacles over the whole target ring, \
+             targets all around it: the rules before the calibration; docs/evaluation.md), whose worlds \
+             differ from the paper's, so its `Paper %` column is for orientation only.\n"
+        );
+        for &size in &plan.env_sizes {
+            let _ = writeln!(report, "#### {size} x {size} m, dense\n");
+            let _ = writeln!(report, "{}", tables::env_table(size, &cells, &method_order));
+        }
+    }
+
     // ---- 2. Ablations -----------------------------------------------------------------
     let _ = writeln!(report, "## 2. Grid-map and reward ablations\n");
     let abl_insts = plan.cell_instances(20, Level::Moderate);
@@ -459,7 +502,7 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
             if let Some(ck) = s.checkpoint() {
                 let m = format!("abl:{id}");
                 factory.alias(&m, Alias { checkpoint: ck.to_path_buf(), sshape: None });
-                methods.push((m, fingerprint(ck)));
+                methods.push(m);
             }
         }
         if !methods.is_empty() {
@@ -469,10 +512,11 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
                 &methods,
                 &abl_insts,
                 &factory,
+                opts.restart,
                 progress,
                 &mut times,
             )?;
-            let order: Vec<String> = methods.iter().map(|(m, _)| m.clone()).collect();
+            let order: Vec<String> = methods.clone();
             abl_cells = summarise(&rows, &order);
         }
         let missing = abl_sources.values().filter(|s| matches!(s, Source::Missing(_))).count();
@@ -578,7 +622,7 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
             let mut methods = Vec::new();
             for (m, s) in &ss_variants {
                 factory.alias(m, Alias { checkpoint: ck.clone(), sshape: *s });
-                methods.push((m.clone(), format!("{}:{s:?}", fingerprint(ck))));
+                methods.push(m.clone());
             }
             let rows = eval_stage(
                 "s-shape",
@@ -586,11 +630,11 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
                 &methods,
                 &sshape_insts,
                 &factory,
+                opts.restart,
                 progress,
                 &mut times,
             )?;
-            let order: Vec<String> = methods.iter().map(|(m, _)| m.clone()).collect();
-            ss_cells = summarise(&rows, &order);
+            ss_cells = summarise(&rows, &methods);
         } else {
             let _ = writeln!(report, "**Not run:** no shipped `paper-enhanced` policy.\n");
         }
@@ -691,7 +735,7 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
     if plan.figures {
         let t0 = Instant::now();
         let _ = writeln!(report, "### Test environments (layout seed {})\n", plan.first_layout);
-        match figures::suite_layouts(&fig_dir, plan.first_layout) {
+        match figures::suite_layouts(&fig_dir, plan.suite, plan.first_layout) {
             Ok(figs) => {
                 let _ = writeln!(report, "| | none | low | moderate | high |\n|---|---|---|---|---|");
                 for size in [5u32, 20] {
@@ -705,7 +749,7 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
             }
             Err(e) => notes.push(format!("suite figure failed: {e:#}")),
         }
-        let inst = showcase_instance(&env_rows, plan.first_layout);
+        let inst = showcase_instance(&env_rows, plan.suite, plan.first_layout);
         let _ = writeln!(report, "### Trajectories of every method on one instance\n");
         match figures::trajectories(&fig_dir, &factory, &method_order, &inst) {
             Ok((f, outcomes)) => {
@@ -805,7 +849,7 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
 
 /// The 20 x 20 high instance on which most methods succeeded (ties: the first), so the
 /// trajectory figure shows paths rather than early collisions.
-fn showcase_instance(rows: &[EpisodeRow], first_layout: u64) -> Instance {
+fn showcase_instance(rows: &[EpisodeRow], suite: Suite, first_layout: u64) -> Instance {
     let mut count: BTreeMap<(u64, usize), usize> = BTreeMap::new();
     for r in rows {
         if let Some((20, Level::High, layout_seed)) = r.instance.suite_cell() {
@@ -815,7 +859,7 @@ fn showcase_instance(rows: &[EpisodeRow], first_layout: u64) -> Instance {
     }
     let best = count.iter().max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0))).map(|(k, _)| *k);
     let (layout_seed, target) = best.unwrap_or((first_layout, 0));
-    Instance::suite(20, Level::High, layout_seed, target)
+    Instance::suite(suite, 20, Level::High, layout_seed, target)
 }
 
 fn header(
@@ -929,6 +973,7 @@ mod tests {
             threads: Some(1),
             plan,
             command: "test".into(),
+            restart: false,
         };
         let o = run(&opts, &Silent).unwrap();
         let md = std::fs::read_to_string(&o.report).unwrap();
@@ -940,7 +985,10 @@ mod tests {
         assert!(md.contains("](figures/trajectories.png)"), "{md}");
         assert!(dir.join("figures/trajectories.svg").is_file());
         assert!(dir.join("figures/suite_20_high.png").is_file());
-        assert_eq!(o.episodes_run, 2);
+        // Both suites: the paper suite's table and the dense suite's second table.
+        assert_eq!(o.episodes_run, 4);
+        assert!(md.contains("### The dense suite") && md.contains("#### Success per layout"), "{md}");
+        assert!(dir.join("env/manifest.json").is_file() && dir.join("env-dense/manifest.json").is_file());
         // A rerun resumes: nothing left to run.
         let o2 = run(&opts, &Silent).unwrap();
         assert_eq!(o2.episodes_run, 0);

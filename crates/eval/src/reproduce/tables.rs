@@ -289,6 +289,7 @@ mod tests {
             clearance_surface: Some((1.3, 0.2)),
             smoothness: Some((4.0, 2.0)),
             energy_j: Some((300.0, 10.0)),
+            layout_success: Vec::new(),
         }
     }
 

@@ -1,0 +1,80 @@
+//! `trinav calibrate`: fits suite rules to the paper's path lengths and clearances
+//! (trinav_eval::calibrate; docs/evaluation.md).
+
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::path::PathBuf;
+use trinav_eval::calibrate::{search, Space};
+use trinav_eval::registry::{default_policies_dir, Registry};
+
+/// Arguments of `trinav calibrate`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Parameter-space files (TOML: size, base suite, layouts, values to try per rule),
+    /// comma-separated; each is searched into OUT/<file stem>/.
+    #[arg(long, value_delimiter = ',', required = true, num_args = 1..)]
+    pub space: Vec<PathBuf>,
+    /// Output directory (per space: candidates.jsonl, resumed; report.md).
+    #[arg(long, default_value = "out/calibrate")]
+    pub out: PathBuf,
+    /// Directory of the shipped policies (default: ./policies or $TRINAV_POLICIES).
+    #[arg(long)]
+    pub policies: Option<PathBuf>,
+    /// Worker threads (default: all cores). Results do not depend on it.
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Hide the progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Runs the search over every space, printing each report.
+pub fn run(args: Args) -> Result<()> {
+    // Every file is read and every candidate checked before anything is flown or written.
+    let mut spaces = Vec::new();
+    for p in &args.space {
+        let space = Space::load(p).with_context(|| format!("--space {}", p.display()))?;
+        space.candidates().with_context(|| format!("--space {}", p.display()))?;
+        let stem = p.file_stem().and_then(|s| s.to_str()).context("--space: a file name is required")?;
+        spaces.push((stem.to_string(), space));
+    }
+    let registry = Registry::new(args.policies.clone().unwrap_or_else(default_policies_dir));
+    let probe = trinav_sim::Suite::Dense.cell(trinav_sim::SuiteSize::S5, trinav_sim::Level::Low, 0);
+    for (_, s) in &spaces {
+        for m in &s.methods {
+            trinav_eval::runner::PlannerFactory::make(&registry, m, &probe)
+                .with_context(|| format!("methods: `{m}`"))?;
+        }
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or(0))
+        .build()
+        .context("thread pool")?;
+    let _lock = trinav_eval::io::lock_dir(&args.out)?;
+    for (stem, space) in &spaces {
+        let bar = ProgressBar::new(0);
+        if args.quiet {
+            bar.set_draw_target(ProgressDrawTarget::hidden());
+        }
+        bar.set_style(
+            ProgressStyle::with_template("{msg} {elapsed_precise} [{bar:30}] {pos}/{len} candidates")
+                .expect("valid template")
+                .progress_chars("=> "),
+        );
+        bar.set_message(stem.clone());
+        let dir = args.out.join(stem);
+        let s = pool.install(|| {
+            search(space, &registry, &dir, &|i, n| {
+                bar.set_length(n as u64);
+                bar.set_position(i as u64);
+            })
+        })?;
+        bar.finish_and_clear();
+        println!("{}", trinav_eval::calibrate::report(space, &s));
+        if let Some((best, _, _)) = s.ranked.first().filter(|b| b.2.is_finite()) {
+            println!("best rules ({stem}):\n{}", toml::to_string(&best.rules)?);
+        }
+        println!("results: {} ({} candidates flown now)", dir.display(), s.flown);
+    }
+    Ok(())
+}
