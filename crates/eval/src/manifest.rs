@@ -113,13 +113,18 @@ impl Manifest {
     }
 }
 
-/// Object keys whose children are compared only where both sides have them.
-const OPEN_MAPS: [&str; 3] = ["suites", "scenario_files", "methods"];
+/// Maps whose entries are compared only where both sides have them: methods, scenario
+/// files, suites, and each suite's sizes. Inside an entry every key counts (a method
+/// that gains a config file differs).
+fn is_open(path: &str) -> bool {
+    matches!(path, "suites" | "scenario_files" | "methods")
+        || path.strip_prefix("suites.").is_some_and(|rest| !rest.contains('.'))
+}
 
 fn diff(path: &str, a: &Value, b: &Value, out: &mut Vec<String>) {
     match (a, b) {
         (Value::Object(x), Value::Object(y)) => {
-            let open = OPEN_MAPS.iter().any(|k| path == *k || path.starts_with(&format!("{k}.")));
+            let open = is_open(path);
             for (k, va) in x {
                 let p = if path.is_empty() { k.clone() } else { format!("{path}.{k}") };
                 match y.get(k) {

@@ -127,6 +127,12 @@ fn adding_a_method_resumes_and_the_manifest_keeps_both() {
     claim(&d, &Manifest::of(&spec(&["mpc"], Suite::Paper), &reg).unwrap(), false).unwrap();
     let m = read(&d.join(MANIFEST_FILE)).unwrap().unwrap();
     assert_eq!(m.methods.keys().collect::<Vec<_>>(), ["goal", "mpc"]);
+    // Inside one method's entry every key counts: a file it reads that the old run did
+    // not is a difference.
+    let mut other = Manifest::of(&spec(&["mpc"], Suite::Paper), &reg).unwrap();
+    other.methods.get_mut("mpc").unwrap().insert("config x.toml".into(), "ab".into());
+    let e = refusal(&d, &other);
+    assert!(e.contains("methods.mpc.config x.toml: (absent) -> \"ab\""), "{e}");
 }
 
 #[test]
