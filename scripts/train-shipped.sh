@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Reproduces the shipped policies in policies/: trains every paper preset with seeds 1-4
-# (1M steps each), evaluates every candidate on validation layouts (suite layout seeds
+# (1M steps each) on the dense suite, evaluates every candidate on dense validation layouts (suite layout seeds
 # 1000-1047 x 4 targets, all six congested cells; disjoint from the test layouts 0-95 that
 # docs/training.md reports and from the training layouts, which are offset by 2^32), and
 # copies the candidate with the highest mean validation success into policies/<preset>/.
@@ -35,7 +35,7 @@ for p in "${presets[@]}"; do
   case "$p" in paper-enhanced|paper-nomap-sshape) suffix="+sshape" ;; esac
   methods=""
   for s in "${seeds[@]}"; do methods+="${methods:+,}policy:$out/$p-s$s/checkpoints/best$suffix"; done
-  "$bin" eval --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
+  "$bin" eval --suite dense --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
     --methods "$methods" --out "$out/validation-$p" --quiet > /dev/null
   # Mean success over the six cells per candidate; the best seed wins (ties: lowest seed).
   best=$(awk -F, 'NR > 1 { s[$1] += $6; n[$1]++ } END { for (m in s) printf "%.6f %s\n", s[m] / n[m], m }' \
@@ -65,7 +65,7 @@ awk -F, 'NR > 1 { g[$1] += $5 } END { for (m in g) print g[m], m }' "$out/gate-$
 top=$(head -1 "$out/gate-$p/ranking.txt" | awk '{print $1}')
 passers=$(awk -v t="$top" '$1 == t { print $2 }' "$out/gate-$p/ranking.txt" | paste -sd, -)
 echo "$p: gate successes (of 8) per seed:"; cat "$out/gate-$p/ranking.txt"
-"$bin" eval --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
+"$bin" eval --suite dense --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
   --methods "$passers" --out "$out/validation-$p" --quiet > /dev/null
 best=$(awk -F, 'NR > 1 { s[$1] += $6; n[$1]++ } END { for (m in s) printf "%.6f %s\n", s[m] / n[m], m }' \
   "$out/validation-$p/summary.csv" | sort -k1,1nr -k2,2 | tee "$out/validation-$p/ranking.txt" | head -1)
