@@ -34,6 +34,11 @@ enum Command {
     Reproduce(cmd::reproduce::Args),
     /// Micro-benchmarks that users can run on their own machine.
     Bench(cmd::bench::Args),
+    /// Fly a planner on a Crazyflie (radio://, usb://) or a simulated one (udp://), land at
+    /// the target or on any fault; writes a trace.
+    Fly(cmd::fly::Args),
+    /// Serve the simulated Crazyflie on a UDP port (for `fly`, cflib, CrazySim clients).
+    Sitl(cmd::sitl::Args),
 }
 
 fn main() -> std::process::ExitCode {
@@ -51,6 +56,8 @@ fn main() -> std::process::ExitCode {
         Command::Eval(a) => cmd::eval::run(a),
         Command::Reproduce(a) => cmd::reproduce::run(a),
         Command::Bench(a) => cmd::bench::run(a),
+        Command::Fly(a) => cmd::fly::run(a),
+        Command::Sitl(a) => cmd::sitl::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,

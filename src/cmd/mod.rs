@@ -2,9 +2,11 @@
 
 pub mod bench;
 pub mod eval;
+pub mod fly;
 pub mod grid;
 pub mod reproduce;
 pub mod scenario;
 pub mod simulate;
+pub mod sitl;
 pub mod train;
 pub mod world;

@@ -264,6 +264,9 @@ pub fn fly(
     preflight_info(&info)?;
     let (mut state, mut ranges) = first_telemetry(link, cfg)?;
     preflight_state(sc, cfg, &state)?;
+    if stop.load(Ordering::Relaxed) {
+        return Err(FlightError::Preflight("stop requested (Ctrl-C or a key) before takeoff".into()));
+    }
     let header_sim = Sim::new(
         sc,
         mission.target_index,
