@@ -2,7 +2,8 @@
 //! packet per datagram, as CrazySim and the firmware's software-in-the-loop builds do.
 //!
 //! Enough of the firmware's protocol for crazyflie-lib and cflib to connect and fly:
-//! - link service (port 15): echo on channel 0, the null packet answered with a null;
+//! - link service (port 15): echo on channel 0, source on channel 1 (the firmware's
+//!   magic string), the null packet answered with a null;
 //! - platform (port 13, channel 1): protocol version ([`SitlConfig::protocol_version`]),
 //!   firmware version string;
 //! - log (port 5): TOC v2 (info and items), block create / append v2, delete, start,
@@ -241,6 +242,13 @@ impl SitlServer {
         match (pk.port, pk.channel) {
             _ if pk.is_null() => self.reply(crtp::PORT_LINK, 3, vec![]),
             (crtp::PORT_LINK, 0) => self.reply(crtp::PORT_LINK, 0, d.clone()),
+            // Source: a full packet starting with the firmware's magic string; cflib asks
+            // for it before the protocol version.
+            (crtp::PORT_LINK, 1) => {
+                let mut r = b"Bitcraze Crazyflie".to_vec();
+                r.resize(crtp::MAX_PAYLOAD, 0);
+                self.reply(crtp::PORT_LINK, 1, r);
+            }
             (crtp::PORT_PLATFORM, 1) => match d.first() {
                 Some(0) => {
                     let v = self.vehicle.config().protocol_version;
