@@ -74,3 +74,21 @@ echo "$p: best on validation among the gate's best ($top of 8): $best"
 mkdir -p "policies/$p"
 cp "$dir/model.json" "$dir/model.safetensors" "policies/$p/"
 cp "$(dirname "$(dirname "$dir")")/progress.csv" "policies/$p/progress.csv"
+# trinav-lab (beyond the paper, for real flights; docs/flight.md): random layouts of the
+# paper's 1.63 x 2.0 m lab room. Seeds 1-2; the candidate with the most successes on the
+# four lab scenarios (all targets, 8 noisy repeats each) ships. These are the rooms it is
+# meant to fly, so selecting on them is selecting for deployment, not a held-out test.
+p=trinav-lab
+lab_seeds=(1 2)
+train "$p" "${lab_seeds[@]}"
+wait
+methods=""
+for s in "${lab_seeds[@]}"; do methods+="${methods:+,}policy:$out/$p-s$s/checkpoints/best"; done
+"$bin" eval --scenarios scenarios/lab --repeats 8 --methods "$methods" --out "$out/validation-$p" --quiet > /dev/null
+awk -F, 'NR > 1 { g[$1] += $5 } END { for (m in g) print g[m], m }' "$out/validation-$p/summary.csv" \
+  | sort -k1,1nr -k2,2 | tee "$out/validation-$p/ranking.txt"
+dir=$(head -1 "$out/validation-$p/ranking.txt" | awk '{print $2}' | sed -e 's/^policy://')
+echo "$p: best on the lab scenarios: $(head -1 "$out/validation-$p/ranking.txt")"
+mkdir -p "policies/$p"
+cp "$dir/model.json" "$dir/model.safetensors" "policies/$p/"
+cp "$(dirname "$(dirname "$dir")")/progress.csv" "policies/$p/progress.csv"

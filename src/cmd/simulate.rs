@@ -25,7 +25,7 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     pub target: usize,
     /// Planner: goal, mpc, dwa, apf, oracle, ppo-standard, ppo-enhanced, ppo-nomap,
-    /// ppo-nomap-sshape, ppo-avoid, or policy:DIR[+sshape]; a classical planner takes a TOML config
+    /// ppo-nomap-sshape, ppo-avoid, ppo-lab, or policy:DIR[+sshape]; a classical planner takes a TOML config
     /// as NAME:FILE.toml (e.g. dwa:my-dwa.toml) and S-shape as NAME+sshape; any of them
     /// stays inside the workspace as NAME+fence (docs/planners.md).
     #[arg(long, default_value = "goal")]

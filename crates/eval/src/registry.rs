@@ -7,6 +7,7 @@
 //! | `oracle` | sees every obstacle (upper bound) |
 //! | `ppo-standard`, `ppo-enhanced`, `ppo-nomap`, `ppo-nomap-sshape` | shipped policies under `policies/<preset>/` |
 //! | `ppo-avoid` | shipped policy of the `trinav-avoid` preset (beyond the paper) |
+//! | `ppo-lab` | shipped policy of the `trinav-lab` preset: the paper's lab room, for real flights (beyond the paper) |
 //! | `policy:DIR` | any checkpoint directory; append `+sshape` to wrap it in S-shape sensing |
 //! | `mpc:FILE.toml` (likewise `dwa`, `apf`, `oracle`, `goal`) | the planner with its config read from a TOML file (fields of its `*Config`; unknown or out-of-range fields are errors) |
 //! | `mpc+sshape`, `dwa:FILE.toml+sshape`, ... | a classical planner wrapped in S-shape sensing |
@@ -36,15 +37,16 @@ pub const LEARNED_METHODS: [(&str, &str); 4] = [
 ];
 
 /// Shipped policies beyond the paper's four variants, and their presets.
-pub const BEYOND_METHODS: [(&str, &str); 1] = [("ppo-avoid", "trinav-avoid")];
+pub const BEYOND_METHODS: [(&str, &str); 2] = [("ppo-avoid", "trinav-avoid"), ("ppo-lab", "trinav-lab")];
 
 /// Every built-in method name.
-pub const ALL_METHODS: [&str; 10] = [
+pub const ALL_METHODS: [&str; 11] = [
     "ppo-nomap",
     "ppo-nomap-sshape",
     "ppo-standard",
     "ppo-enhanced",
     "ppo-avoid",
+    "ppo-lab",
     "mpc",
     "dwa",
     "apf",
@@ -65,6 +67,7 @@ pub fn paper_name(method: &str) -> &str {
         "oracle" => "Oracle",
         "goal" => "Goal (blind)",
         "ppo-avoid" => "PPO-Avoid (beyond the paper)",
+        "ppo-lab" => "PPO-Lab (beyond the paper)",
         m => m,
     }
 }

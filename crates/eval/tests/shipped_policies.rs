@@ -31,7 +31,7 @@ fn shipped_policies_match_their_presets() {
 fn shipped_policies_fly_through_the_registry() {
     let registry = Registry::new(policies());
     let sc = paper_cell(SuiteSize::S20, Level::Low, 3);
-    for method in ["ppo-standard", "ppo-enhanced", "ppo-nomap", "ppo-nomap-sshape", "ppo-avoid"] {
+    for method in ["ppo-standard", "ppo-enhanced", "ppo-nomap", "ppo-nomap-sshape", "ppo-avoid", "ppo-lab"] {
         let mut planner = registry.make(method, &sc).unwrap_or_else(|e| panic!("{method}: {e}"));
         let opts = SimOptions { seed: 7, ..SimOptions::default() };
         let mut sim = Sim::new(&sc, 0, &opts).unwrap();

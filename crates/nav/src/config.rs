@@ -22,6 +22,9 @@ pub enum WorldDistribution {
         /// Cells as (size, level).
         cells: Vec<(SuiteSize, Level)>,
     },
+    /// Random layouts of the paper's 1.63 x 2.0 m lab room with its walls
+    /// (`trinav_sim::lab_world`; layout seeds offset as for `Suite`).
+    Lab,
 }
 
 /// Domain randomisation applied to each training episode (all off by default).

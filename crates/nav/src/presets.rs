@@ -7,6 +7,9 @@
 //! | `paper-nomap` | no | no | no | 10 |
 //! | `paper-nomap-sshape` | no | yes | yes | 10 |
 //!
+//! Beyond the paper: `trinav-avoid` (a map policy that avoids an obstacle just before the
+//! target) and `trinav-lab` (the paper's lab room, for real flights; docs/flight.md).
+//!
 //! `paper-enhanced` therefore trains exactly as `paper-standard` (a given seed gives the
 //! same weights) and differs only in flight. The shipped policies are the best of four
 //! seeds on validation layouts (`scripts/train-shipped.sh`, docs/training.md).
@@ -61,9 +64,10 @@ pub struct Preset {
     pub seed: u64,
 }
 
-/// Names of all presets: the paper's four variants, then `trinav-avoid` (beyond the paper).
-pub const PRESET_NAMES: [&str; 5] =
-    ["paper-standard", "paper-enhanced", "paper-nomap", "paper-nomap-sshape", "trinav-avoid"];
+/// Names of all presets: the paper's four variants, then `trinav-avoid` and `trinav-lab`
+/// (beyond the paper).
+pub const PRESET_NAMES: [&str; 6] =
+    ["paper-standard", "paper-enhanced", "paper-nomap", "paper-nomap-sshape", "trinav-avoid", "trinav-lab"];
 
 /// Width of `trinav-avoid`'s target mark (cells): 0.125 m at 32 cells/m, cut at 0.375 m.
 pub const AVOID_TARGET_SIGMA_CELLS: f64 = 4.0;
@@ -102,6 +106,7 @@ pub fn preset(name: &str) -> Option<Preset> {
         "paper-nomap" => ("PPO-NoMap-NoSshape", false, None, None),
         "paper-nomap-sshape" => ("PPO-NoMap-WithSshape", false, sshape, sshape),
         "trinav-avoid" => ("PPO-Avoid (beyond the paper)", true, None, None),
+        "trinav-lab" => ("PPO-Lab (beyond the paper)", true, None, None),
         _ => return None,
     };
     let name = PRESET_NAMES.iter().find(|n| **n == name).copied()?;
@@ -117,6 +122,20 @@ pub fn preset(name: &str) -> Option<Preset> {
         env.signed_bearing = true;
         env.map_with_ranges = true;
         env.randomization.blocker = Some(crate::config::Blocker::default());
+    }
+    if name == "trinav-lab" {
+        // The paper's real-world setting: "the policy was trained from scratch to adapt to
+        // the real-world setting". Random layouts of its 1.63 x 2.0 m room (walls seen by the
+        // beams, 0.3 m/s), trinav-avoid's state changes on the paper's 2 x 2 m grid (the room
+        // is 2 m long), and the flight's imperfections: Multi-ranger dropouts and Flow-deck
+        // pose noise.
+        env.world = WorldDistribution::Lab;
+        env.grid.target_sigma_cells = Some(AVOID_TARGET_SIGMA_CELLS);
+        env.signed_bearing = true;
+        env.map_with_ranges = true;
+        env.randomization.dropout_prob = Some(0.05);
+        env.randomization.pose_noise_xy_std = Some(0.01);
+        env.randomization.pose_noise_yaw_std = Some(0.02);
     }
     Some(Preset {
         name,

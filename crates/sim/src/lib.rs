@@ -11,6 +11,7 @@ pub mod bench;
 pub mod dynamics;
 pub mod episode;
 pub mod kinematic;
+pub mod lab;
 pub mod obstacle;
 pub mod quadrotor;
 pub mod scenario;
@@ -26,6 +27,7 @@ pub use episode::{
     run_episode, run_episode_with, Contact, DynamicObs, EpisodeOptions, EpisodeSummary, FinalState,
     ObstacleKind, StepRecord,
 };
+pub use lab::{lab_room, lab_world};
 pub use kinematic::{Kinematic, KinematicConfig, KINEMATIC_YAW_TIME_CONSTANT_S};
 pub use obstacle::{Motion, ObstacleSpec};
 pub use quadrotor::{Quadrotor, QuadrotorConfig};
