@@ -82,7 +82,9 @@ pub fn sample_world(dist: &WorldDistribution, rng: &mut ChaCha8Rng) -> (Scenario
             let layout = TRAIN_LAYOUT_OFFSET + rng.random_range(0..u32::MAX as u64);
             trinav_sim::paper_cell(size, level, layout)
         }
-        WorldDistribution::Lab => trinav_sim::lab_world(TRAIN_LAYOUT_OFFSET + rng.random_range(0..u32::MAX as u64)),
+        WorldDistribution::Lab => {
+            trinav_sim::lab_world(TRAIN_LAYOUT_OFFSET + rng.random_range(0..u32::MAX as u64))
+        }
     };
     let target = rng.random_range(0..scenario.targets.len());
     (scenario, target)

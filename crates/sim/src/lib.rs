@@ -27,8 +27,8 @@ pub use episode::{
     run_episode, run_episode_with, Contact, DynamicObs, EpisodeOptions, EpisodeSummary, FinalState,
     ObstacleKind, StepRecord,
 };
-pub use lab::{lab_room, lab_world};
 pub use kinematic::{Kinematic, KinematicConfig, KINEMATIC_YAW_TIME_CONSTANT_S};
+pub use lab::{lab_room, lab_world};
 pub use obstacle::{Motion, ObstacleSpec};
 pub use quadrotor::{Quadrotor, QuadrotorConfig};
 pub use scenario::{EpisodeConfig, Scenario, ScenarioError, StartPose, Target, VehicleConfig, WindConfig};
