@@ -8,6 +8,14 @@ use std::process::{Child, Command, Output, Stdio};
 
 const BIN: &str = env!("CARGO_BIN_EXE_trinav");
 
+/// One flight at a time: the SITL runs in real time, and several at once on a loaded
+/// machine could starve each other past the 0.3 s stale-data limit.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
@@ -65,6 +73,7 @@ fn summary(out: &Output) -> serde_json::Value {
 }
 
 fn lab_flight(file: &str, target: usize) {
+    let _one = serial();
     let scenario = format!("scenarios/lab/{file}");
     let s = sitl(&scenario, &[]);
     let trace = tmp(&format!("{file}.jsonl"));
@@ -100,6 +109,7 @@ fn sitl_and_fly_lab_pendulum() {
 
 #[test]
 fn a_stuck_beam_from_the_command_line_lands_and_the_trace_says_why() {
+    let _one = serial();
     let scenario = "scenarios/lab/empty.toml";
     let s = sitl(scenario, &["--fault-stuck-beam", "0", "--fault-stuck-beam-at", "1.5"]);
     let trace = tmp("stuck.jsonl");
@@ -113,6 +123,7 @@ fn a_stuck_beam_from_the_command_line_lands_and_the_trace_says_why() {
 
 #[test]
 fn ctrl_c_lands() {
+    let _one = serial();
     let scenario = "scenarios/lab/one-static.toml";
     let s = sitl(scenario, &[]);
     let trace = tmp("ctrlc.jsonl");
@@ -152,6 +163,9 @@ fn bad_input_is_refused_with_a_clear_message_and_no_takeoff() {
     assert!(err(fly("udp://127.0.0.1", scenario, 0, &trace, &[])).contains("expected udp://HOST:PORT"));
     assert!(err(fly("radio://0/300/2M", scenario, 0, &trace, &[])).contains("channel"));
     assert!(err(fly("udp://127.0.0.1:9", scenario, 7, &trace, &[])).contains("--target 7"));
+    // No Crazyradio here (or no USB at all): an error naming the URI, not a panic.
+    let radio = err(fly("radio://0/80/2M/E7E7E7E7E7", scenario, 0, &trace, &["--connect-timeout", "1"]));
+    assert!(radio.contains("radio://0/80/2M/E7E7E7E7E7") && !radio.contains("panicked"), "{radio}");
     let quiet = std::net::UdpSocket::bind("127.0.0.1:0").unwrap();
     let uri = format!("udp://{}", quiet.local_addr().unwrap());
     assert!(

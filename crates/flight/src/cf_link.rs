@@ -132,10 +132,7 @@ impl CrazyflieLink {
                 LinkUri::Udp(addr) => Connection::new(Box::new(
                     UdpConnection::connect(*addr).await.map_err(|e| LinkError::Other(format!("{uri_s}: {e}")))?,
                 )),
-                LinkUri::Radio(s) | LinkUri::Usb(s) => crazyflie_link::LinkContext::new()
-                    .open_link(s)
-                    .await
-                    .map_err(|e| LinkError::Other(format!("{s}: cannot open the link: {e}")))?,
+                LinkUri::Radio(s) | LinkUri::Usb(s) => open_usb_link(s).await?,
             };
             let cf = tokio::time::timeout(timeout, Crazyflie::connect_from_link(conn, NoTocCache))
                 .await
@@ -172,6 +169,26 @@ impl CrazyflieLink {
             Ok::<_, LinkError>((cf, info))
         })?;
         Ok(Self { rt, cf, uri: text.to_string(), info, epoch: Instant::now(), shared, commands_sent: 0 })
+    }
+}
+
+/// Opens a Crazyradio or USB link. crazyflie-link panics inside its USB layer when there
+/// is no USB subsystem at all (a container, no /dev/bus/usb), so the opening runs in its
+/// own task and a panic there becomes an error.
+async fn open_usb_link(uri: &str) -> Result<Connection, LinkError> {
+    let hint = "is the Crazyradio (or the USB cable) plugged in, and the Bitcraze udev rule installed?";
+    if cfg!(target_os = "linux") && !std::path::Path::new("/dev/bus/usb").exists() {
+        return Err(LinkError::Other(format!(
+            "{uri}: no USB devices are visible (/dev/bus/usb is missing): {hint}"
+        )));
+    }
+    let u = uri.to_string();
+    match tokio::spawn(async move { crazyflie_link::LinkContext::new().open_link(&u).await }).await {
+        Ok(Ok(c)) => Ok(c),
+        Ok(Err(e)) => Err(LinkError::Other(format!("{uri}: cannot open the link ({e}): {hint}"))),
+        Err(_) => {
+            Err(LinkError::Other(format!("{uri}: the USB layer failed while opening the link: {hint}")))
+        }
     }
 }
 

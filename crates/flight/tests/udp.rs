@@ -15,6 +15,13 @@ fn lab(name: &str) -> Scenario {
     Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/lab").join(name)).unwrap()
 }
 
+/// One real-time flight at a time (see tests/flight_cli.rs).
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn connect(addr: std::net::SocketAddr) -> Result<CrazyflieLink, trinav_flight::LinkError> {
     let text = format!("udp://{addr}");
     CrazyflieLink::connect(&text.parse::<LinkUri>().unwrap(), &text, Duration::from_secs(5))
@@ -22,6 +29,7 @@ fn connect(addr: std::net::SocketAddr) -> Result<CrazyflieLink, trinav_flight::L
 
 #[test]
 fn crazyflie_lib_flies_the_sitl_vehicle_to_the_target_and_lands() {
+    let _one = serial();
     let sc = lab("one-static.toml");
     let sitl =
         spawn("127.0.0.1:0".parse().unwrap(), SimVehicle::new(&sc, &SitlConfig::default()).unwrap()).unwrap();
@@ -41,6 +49,7 @@ fn crazyflie_lib_flies_the_sitl_vehicle_to_the_target_and_lands() {
 
 #[test]
 fn a_link_drop_over_udp_ends_landed() {
+    let _one = serial();
     let sc = lab("empty.toml");
     let faults = FaultConfig { link_drop_at_s: Some(2.5), link_drop_for_s: Some(1.0), ..Default::default() };
     let sitl = spawn(
