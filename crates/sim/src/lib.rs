@@ -11,6 +11,7 @@ pub mod bench;
 pub mod dynamics;
 pub mod episode;
 pub mod kinematic;
+pub mod lab;
 pub mod obstacle;
 pub mod quadrotor;
 pub mod scenario;
@@ -27,6 +28,7 @@ pub use episode::{
     ObstacleKind, StepRecord,
 };
 pub use kinematic::{Kinematic, KinematicConfig, KINEMATIC_YAW_TIME_CONSTANT_S};
+pub use lab::{lab_room, lab_world};
 pub use obstacle::{Motion, ObstacleSpec};
 pub use quadrotor::{Quadrotor, QuadrotorConfig};
 pub use scenario::{EpisodeConfig, Scenario, ScenarioError, StartPose, Target, VehicleConfig, WindConfig};
