@@ -815,6 +815,17 @@ impl Trainer {
     /// (`out_dir/progress.csv`), evaluation every `eval_freq` steps, checkpoints
     /// (`out_dir/checkpoints/{last,best,step-N}`), progress bar.
     pub fn learn(&mut self, opts: &TrainOptions) -> Result<TrainSummary, PpoError> {
+        self.learn_with(opts, &mut |_| true)
+    }
+
+    /// [`Trainer::learn`], calling `on_update` with every update's statistics once its
+    /// CSV row and checkpoints are written (so a caller that stops here can resume from
+    /// `last`). Training stops early when `on_update` returns false.
+    pub fn learn_with(
+        &mut self,
+        opts: &TrainOptions,
+        on_update: &mut dyn FnMut(&UpdateLog) -> bool,
+    ) -> Result<TrainSummary, PpoError> {
         use std::io::IsTerminal;
         let start = Instant::now();
         let start_steps = self.num_timesteps;
@@ -885,7 +896,11 @@ impl Trainer {
                 log.ep_rew_mean.unwrap_or(f64::NAN),
                 log.eval_mean_reward.map(|m| format!(" eval {m:.1}")).unwrap_or_default()
             ));
+            let go_on = on_update(&log);
             summary.updates.push(log);
+            if !go_on {
+                break;
+            }
         }
         bar.finish_and_clear();
         summary.best_eval = self.best_eval;

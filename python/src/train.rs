@@ -1,0 +1,194 @@
+//! `train`: the Rust PPO trainer (`trinav train`) on a preset, with overrides, a callback
+//! after every update (SB3 metric names) and resume from a checkpoint.
+
+use crate::config::{env_config, ppo_config};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::PathBuf;
+use trinav_nav::meta::EnvMeta;
+use trinav_nav::train::{env_meta, factory, EVAL_EPISODES, EVAL_FREQ};
+use trinav_ppo::log::COLUMNS;
+use trinav_ppo::{TrainOptions, Trainer, UpdateLog};
+
+/// One update's statistics under SB3's logger names (`time/fps`, `train/approx_kl`, ...).
+fn update_dict<'py>(py: Python<'py>, u: &UpdateLog) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    let values: [Option<f64>; COLUMNS.len()] = [
+        Some(u.iteration as f64),
+        Some(u.total_timesteps as f64),
+        Some(u.fps),
+        Some(u.time_elapsed),
+        u.ep_rew_mean,
+        u.ep_len_mean,
+        Some(u.value_loss),
+        Some(u.policy_gradient_loss),
+        Some(u.entropy_loss),
+        Some(u.loss),
+        Some(u.approx_kl),
+        Some(u.clip_fraction),
+        Some(u.explained_variance),
+        Some(u.std),
+        Some(u.learning_rate),
+        Some(u.n_updates as f64),
+        u.eval_mean_reward,
+        u.eval_success_rate,
+    ];
+    for (k, v) in COLUMNS.iter().zip(values) {
+        if let Some(v) = v {
+            // Counters stay integers in Python.
+            if matches!(*k, "time/iterations" | "time/total_timesteps" | "train/n_updates") {
+                d.set_item(*k, v as u64)?;
+            } else {
+                d.set_item(*k, v)?;
+            }
+        }
+    }
+    Ok(d)
+}
+
+/// The preset's environment and PPO settings (with overrides applied and validated) as
+/// dicts: `{"env": NavEnvConfig, "ppo": PpoConfig}`.
+#[pyfunction]
+#[pyo3(signature = (preset, suite = "paper", env_overrides = None, ppo_overrides = None))]
+pub fn preset_config<'py>(
+    py: Python<'py>,
+    preset: &str,
+    suite: &str,
+    env_overrides: Option<&Bound<'py, PyAny>>,
+    ppo_overrides: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let env_over = env_overrides.map(|o| crate::json::from_py(o, "env_overrides")).transpose()?;
+    let ppo_over = ppo_overrides.map(|o| crate::json::from_py(o, "ppo_overrides")).transpose()?;
+    let (p, env) = env_config(preset, suite, env_over.as_ref())?;
+    let ppo = ppo_config(&p, ppo_over.as_ref())?;
+    let d = PyDict::new(py);
+    d.set_item("env", crate::json::to_py(py, &serde_json::to_value(&env).map_err(crate::value_err)?)?)?;
+    d.set_item("ppo", crate::json::to_py(py, &serde_json::to_value(&ppo).map_err(crate::value_err)?)?)?;
+    Ok(d)
+}
+
+/// Trains `preset` with the Rust PPO trainer, exactly as `trinav train --preset PRESET
+/// --seed SEED --steps STEPS --out OUT` (same numbers for the same arguments), with
+/// optional nested overrides of the environment (`NavEnvConfig`) and PPO settings
+/// (`PpoConfig`). `callback(metrics: dict)` runs after every update, once its row of
+/// `progress.csv` and the `last` checkpoint are written; returning False stops training
+/// (resume later from `out/checkpoints/last`). `resume`: a checkpoint directory of an
+/// earlier run of the same preset and overrides. Returns a dict: `total_timesteps`,
+/// `best_eval`, `updates` (list of metric dicts), `out`.
+#[pyfunction]
+#[pyo3(signature = (preset, seed = 1, steps = None, out = None, suite = "paper", env_overrides = None, ppo_overrides = None, resume = None, eval_freq = None, eval_episodes = None, checkpoint_freq = 0, callback = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn train<'py>(
+    py: Python<'py>,
+    preset: &str,
+    seed: u64,
+    steps: Option<u64>,
+    out: Option<PathBuf>,
+    suite: &str,
+    env_overrides: Option<&Bound<'py, PyAny>>,
+    ppo_overrides: Option<&Bound<'py, PyAny>>,
+    resume: Option<PathBuf>,
+    eval_freq: Option<u64>,
+    eval_episodes: Option<usize>,
+    checkpoint_freq: u64,
+    callback: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let env_over = env_overrides.map(|o| crate::json::from_py(o, "env_overrides")).transpose()?;
+    let ppo_over = ppo_overrides.map(|o| crate::json::from_py(o, "ppo_overrides")).transpose()?;
+    let (p, env) = env_config(preset, suite, env_over.as_ref())?;
+    let ppo = ppo_config(&p, ppo_over.as_ref())?;
+    if let Some(c) = &callback {
+        if !c.bind(py).is_callable() {
+            return Err(PyValueError::new_err("callback must be callable (metrics dict -> bool or None)"));
+        }
+    }
+    let meta = env_meta(&env, Some(p.name)).map_err(crate::value_err)?;
+    let train_err = |e: trinav_ppo::PpoError| PyRuntimeError::new_err(format!("training: {e}"));
+    let mut trainer = match &resume {
+        Some(dir) => {
+            let (t, stored) = py.detach(|| {
+                crate::guard("train (resume)", || {
+                    Trainer::resume(dir, factory(&env), Some(factory(&env)))
+                        .map_err(|e| PyValueError::new_err(format!("resuming from {}: {e}", dir.display())))
+                })
+            })?;
+            let stored = EnvMeta::from_json(&stored).map_err(crate::value_err)?;
+            if stored != meta {
+                return Err(PyValueError::new_err(format!(
+                    "checkpoint {} was trained for another environment (preset {:?}, or other env_overrides); \
+                     refusing to resume",
+                    dir.display(),
+                    stored.preset
+                )));
+            }
+            if ppo_over.is_some() && *t.config() != ppo {
+                return Err(PyValueError::new_err(
+                    "ppo_overrides differ from the checkpoint's PPO settings; a resumed run keeps its settings",
+                ));
+            }
+            t
+        }
+        None => crate::guard("train", || {
+            trinav_nav::train::trainer(&env, &ppo, seed).map_err(|e| PyValueError::new_err(e.to_string()))
+        })?,
+    };
+    let total =
+        steps.unwrap_or(if trainer.total_timesteps() > 0 { trainer.total_timesteps() } else { p.long_steps });
+    if total == 0 {
+        return Err(PyValueError::new_err("steps must be >= 1"));
+    }
+    let _lock = match &out {
+        Some(d) => {
+            let l = trinav_eval::io::lock_dir(d).map_err(crate::chain_err)?;
+            std::fs::write(d.join("config.toml"), trainer.config().to_toml_string())
+                .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("writing {}: {e}", d.display())))?;
+            Some(l)
+        }
+        None => None,
+    };
+    let opts = TrainOptions {
+        total_timesteps: total,
+        out_dir: out.clone(),
+        eval_freq: eval_freq.unwrap_or(EVAL_FREQ),
+        n_eval_episodes: eval_episodes.unwrap_or(EVAL_EPISODES),
+        checkpoint_freq,
+        progress: false,
+        env_meta: meta.to_json(),
+    };
+    let mut cb_err: Option<PyErr> = None;
+    let summary = py.detach(|| {
+        crate::guard("train", || {
+            let mut on_update = |u: &UpdateLog| -> bool {
+                let Some(cb) = &callback else { return true };
+                Python::attach(|py| {
+                    let r = update_dict(py, u).and_then(|d| cb.bind(py).call1((d,)));
+                    match r {
+                        Ok(v) => {
+                            // Only an explicit False stops; None (no return value) goes on.
+                            !v.is_instance_of::<pyo3::types::PyBool>() || v.is_truthy().unwrap_or(true)
+                        }
+                        Err(e) => {
+                            cb_err = Some(e);
+                            false
+                        }
+                    }
+                })
+            };
+            trainer.learn_with(&opts, &mut on_update).map_err(train_err)
+        })
+    })?;
+    if let Some(e) = cb_err {
+        return Err(e);
+    }
+    let d = PyDict::new(py);
+    d.set_item("total_timesteps", summary.total_timesteps)?;
+    d.set_item("best_eval", summary.best_eval)?;
+    let ups = pyo3::types::PyList::empty(py);
+    for u in &summary.updates {
+        ups.append(update_dict(py, u)?)?;
+    }
+    d.set_item("updates", ups)?;
+    d.set_item("out", out.map(|o| o.display().to_string()))?;
+    Ok(d)
+}
