@@ -62,6 +62,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evaluate::evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(train::train, m)?)?;
     m.add_function(wrap_pyfunction!(train::preset_config, m)?)?;
+    m.add_function(wrap_pyfunction!(train::export_policy, m)?)?;
+    m.add_function(wrap_pyfunction!(train::policy_act, m)?)?;
     m.add_function(wrap_pyfunction!(trace::read_trace, m)?)?;
     Ok(())
 }

@@ -192,3 +192,100 @@ pub fn train<'py>(
     d.set_item("out", out.map(|o| o.display().to_string()))?;
     Ok(d)
 }
+
+/// Writes an inference checkpoint (`model.safetensors` + `model.json`) for `preset` from
+/// flat parameters in trinav's layout (actor layers, `log_std`, critic layers; each layer
+/// weight `n_out x n_in` row-major then bias, PyTorch's `nn.Linear` layout) and the
+/// observation statistics, so a policy trained elsewhere (e.g. by SB3 on `VecNavEnv`) is
+/// flown and evaluated by the same Rust code as `policy:DIR`. `ppo_overrides` give the
+/// network shape and normalisation settings when they differ from the preset's.
+#[pyfunction]
+#[pyo3(signature = (dir, preset, params, obs_mean, obs_var, suite = "paper", env_overrides = None, ppo_overrides = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn export_policy(
+    dir: PathBuf,
+    preset: &str,
+    params: Vec<f32>,
+    obs_mean: Vec<f64>,
+    obs_var: Vec<f64>,
+    suite: &str,
+    env_overrides: Option<&Bound<'_, PyAny>>,
+    ppo_overrides: Option<&Bound<'_, PyAny>>,
+) -> PyResult<()> {
+    let env_over = env_overrides.map(|o| crate::json::from_py(o, "env_overrides")).transpose()?;
+    let ppo_over = ppo_overrides.map(|o| crate::json::from_py(o, "ppo_overrides")).transpose()?;
+    let (p, env) = env_config(preset, suite, env_over.as_ref())?;
+    let ppo = ppo_config(&p, ppo_over.as_ref())?;
+    let nav = trinav_nav::NavEnv::new(env.clone()).map_err(crate::value_err)?;
+    use trinav_ppo::Env;
+    let (obs_dim, act_dim) = (nav.obs_dim(), nav.act_dim());
+    let model = trinav_ppo::ActorCritic::new(obs_dim, act_dim, &ppo);
+    if params.len() != model.param_count() {
+        return Err(PyValueError::new_err(format!(
+            "params must have {} entries for obs_dim {obs_dim}, act_dim {act_dim} and net_arch {:?}, got {}",
+            model.param_count(),
+            ppo.net_arch,
+            params.len()
+        )));
+    }
+    if obs_mean.len() != obs_dim || obs_var.len() != obs_dim {
+        return Err(PyValueError::new_err(format!(
+            "obs_mean and obs_var must have obs_dim = {obs_dim} entries"
+        )));
+    }
+    if params.iter().any(|v| !v.is_finite()) || obs_mean.iter().chain(&obs_var).any(|v| !v.is_finite()) {
+        return Err(PyValueError::new_err("params, obs_mean and obs_var must be finite"));
+    }
+    if obs_var.iter().any(|v| *v < 0.0) {
+        return Err(PyValueError::new_err("obs_var must be >= 0"));
+    }
+    let meta = env_meta(&env, Some(p.name)).map_err(crate::value_err)?;
+    let rms = trinav_ppo::normalize::RunningMeanStd { mean: obs_mean, var: obs_var, count: 1.0 };
+    let cm = trinav_ppo::CheckpointMeta::new(
+        &ppo,
+        obs_dim,
+        act_dim,
+        nav.action_low(),
+        nav.action_high(),
+        rms,
+        meta.to_json(),
+        None,
+    );
+    trinav_ppo::checkpoint::save(&dir, &model, &params, None, cm)
+        .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("writing {}: {e}", dir.display())))
+}
+
+/// Deterministic actions of a checkpoint (`policy:DIR`'s network: observation
+/// normalisation with the stored statistics, actor mean, clipped to the bounds) for a batch
+/// of raw observations (float32, (n, obs_dim)); returns (n, act_dim) float32.
+#[pyfunction]
+pub fn policy_act<'py>(
+    py: Python<'py>,
+    dir: PathBuf,
+    obs: numpy::PyReadonlyArray2<'py, f32>,
+) -> PyResult<Bound<'py, numpy::PyArray2<f32>>> {
+    use numpy::PyArrayMethods;
+    let mut policy = trinav_ppo::Policy::load(&dir)
+        .map_err(|e| PyValueError::new_err(format!("loading policy {}: {e}", dir.display())))?;
+    let view = obs.as_array();
+    let (n, d) = (view.nrows(), view.ncols());
+    if d != policy.obs_dim() {
+        return Err(PyValueError::new_err(format!(
+            "obs must have shape (n, {}) for this policy, got ({n}, {d})",
+            policy.obs_dim()
+        )));
+    }
+    if view.iter().any(|v| !v.is_finite()) {
+        return Err(PyValueError::new_err("obs must be finite"));
+    }
+    let a = policy.act_dim();
+    let mut out = vec![0.0f32; n * a];
+    let mut row = vec![0.0f32; d];
+    for (i, o) in view.outer_iter().enumerate() {
+        for (r, v) in row.iter_mut().zip(o.iter()) {
+            *r = *v;
+        }
+        policy.act(&row, &mut out[i * a..(i + 1) * a]);
+    }
+    numpy::PyArray1::from_vec(py, out).reshape([n, a])
+}

@@ -205,6 +205,9 @@ impl VecEnvCore {
     #[pyo3(signature = (obs, seed = None))]
     fn reset(&self, py: Python<'_>, mut obs: PyReadwriteArray2<'_, f32>, seed: Option<u64>) -> PyResult<()> {
         check_shape("obs", obs.as_array().shape(), self.num_envs, self.obs_dim)?;
+        if !obs.as_array().is_standard_layout() {
+            return Err(PyValueError::new_err("obs must be C-contiguous"));
+        }
         let fresh = seed.map(|s| self.build(s)).transpose()?;
         let out = obs.as_slice_mut().map_err(|_| PyValueError::new_err("obs must be C-contiguous"))?;
         py.detach(|| {
@@ -262,6 +265,13 @@ impl VecEnvCore {
             }
         }
         let contiguous = |_| PyValueError::new_err("every array passed to step must be C-contiguous");
+        // A Fortran-ordered 2-D array is contiguous too, but its rows are not environments.
+        if !(actions.as_array().is_standard_layout()
+            && obs.as_array().is_standard_layout()
+            && terminal_obs.as_array().is_standard_layout())
+        {
+            return Err(PyValueError::new_err("every array passed to step must be C-contiguous"));
+        }
         let act = actions.as_slice().map_err(contiguous)?;
         if let Some(i) = act.iter().position(|a| !a.is_finite()) {
             let a = self.low.len();

@@ -36,6 +36,7 @@ __all__ = [
     "LEVELS",
     "SIZES",
     "PAPER_STEPS",
+    "ENV_ID",
 ]
 
 __version__ = "0.1.0"
@@ -51,6 +52,22 @@ LEVELS: tuple[str, ...] = tuple(_native.LEVELS)
 SIZES: tuple[int, ...] = tuple(_native.SIZES)
 #: The paper's training budget (env steps).
 PAPER_STEPS: int = int(_native.PAPER_STEPS)
+
+
+#: Gymnasium id: ``gymnasium.make("trinav/Nav-v0", preset=...)`` and
+#: ``gymnasium.make_vec("trinav/Nav-v0", num_envs=64, vectorization_mode="vector_entry_point")``.
+ENV_ID = "trinav/Nav-v0"
+
+
+def _register() -> None:
+    import gymnasium
+
+    if ENV_ID not in gymnasium.registry:
+        # No max_episode_steps: the environment truncates at its scenario's step limit (512).
+        gymnasium.register(ENV_ID, entry_point="trinav.env:NavEnv", vector_entry_point="trinav.env:VecNavEnv")
+
+
+_register()
 
 
 def __getattr__(name: str) -> Any:

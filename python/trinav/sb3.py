@@ -30,7 +30,7 @@ except ImportError:  # pragma: no cover - depends on the installation
     _Base = object
     HAVE_SB3 = False
 
-__all__ = ["SB3VecNavEnv", "HAVE_SB3"]
+__all__ = ["SB3VecNavEnv", "HAVE_SB3", "export_sb3_policy"]
 
 
 class SB3VecNavEnv(_Base):  # type: ignore[misc, valid-type]
@@ -51,6 +51,7 @@ class SB3VecNavEnv(_Base):  # type: ignore[misc, valid-type]
     ) -> None:
         self._core = _native.VecEnvCore(preset, suite, num_envs, seed or 0, env_overrides, parallel)
         obs_space, act_space = _spaces(self._core)
+        self.render_mode = None  # read by SB3's VecEnv.__init__
         if HAVE_SB3:
             super().__init__(num_envs, obs_space, act_space)
         else:
@@ -138,3 +139,49 @@ class SB3VecNavEnv(_Base):  # type: ignore[misc, valid-type]
 
     def render(self, mode: Optional[str] = None) -> Optional[np.ndarray]:
         return None
+
+
+def export_sb3_policy(model: Any, vec_normalize: Any, path: str, preset: str, suite: str = "paper",
+                      env_overrides: Optional[dict] = None) -> None:
+    """Writes an SB3 ``PPO`` model trained on this environment as a trinav checkpoint.
+
+    The actor, ``log_std`` and critic of SB3's ``MlpPolicy`` (separate ``pi`` / ``vf``
+    networks, as the paper's settings) are stored in trinav's layout with the
+    ``VecNormalize`` observation statistics, so ``trinav.evaluate(["policy:" + path])``
+    and ``trinav eval --methods policy:PATH`` fly it with the same Rust code as the
+    policies trinav trains. ``vec_normalize`` is None when observations were not
+    normalised.
+    """
+    from .env import _native as native
+
+    sd = {k: v.detach().cpu().numpy().astype(np.float32) for k, v in model.policy.state_dict().items()}
+
+    def linears(prefix: str) -> list[str]:
+        idx = sorted({int(k[len(prefix):].split(".")[0]) for k in sd if k.startswith(prefix)})
+        return [f"{prefix}{i}" for i in idx]
+
+    actor = linears("mlp_extractor.policy_net.") + ["action_net"]
+    critic = linears("mlp_extractor.value_net.") + ["value_net"]
+    parts: list[np.ndarray] = []
+    for layer in actor:
+        parts += [sd[f"{layer}.weight"].ravel(), sd[f"{layer}.bias"].ravel()]
+    parts.append(sd["log_std"].ravel())
+    for layer in critic:
+        parts += [sd[f"{layer}.weight"].ravel(), sd[f"{layer}.bias"].ravel()]
+    pi = [sd[f"{layer}.weight"].shape[0] for layer in actor[:-1]]
+    vf = [sd[f"{layer}.weight"].shape[0] for layer in critic[:-1]]
+    act = getattr(model.policy.activation_fn, "__name__", type(model.policy.activation_fn).__name__).lower()
+    if act not in ("tanh", "relu"):
+        raise ValueError(f"activation {act} has no trinav equivalent (tanh or relu)")
+    ppo = {"net_arch": {"pi": pi, "vf": vf}, "activation": act, "normalize_obs": vec_normalize is not None}
+    if vec_normalize is not None:
+        ppo["clip_obs"] = float(vec_normalize.clip_obs)
+        ppo["norm_epsilon"] = float(vec_normalize.epsilon)
+        mean, var = vec_normalize.obs_rms.mean, vec_normalize.obs_rms.var
+    else:
+        n = sd[f"{actor[0]}.weight"].shape[1]
+        mean, var = np.zeros(n), np.ones(n)
+    native.export_policy(
+        str(path), preset, np.concatenate(parts).tolist(), [float(x) for x in mean], [float(x) for x in var],
+        suite=suite, env_overrides=env_overrides, ppo_overrides=ppo,
+    )
