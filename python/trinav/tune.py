@@ -13,8 +13,9 @@ checkpoint and continues exactly where it was (``--max-failures``), and ``--resu
 continues an interrupted experiment from its storage directory.
 
 ``--address`` chooses the Ray instance: ``local`` (default: start one in this process,
-``--num-cpus`` CPUs), ``auto`` (the cluster this machine belongs to, after ``ray start``)
-or ``ray://HOST:10001`` (a remote cluster's client port). On a cluster, ``--storage``
+``--num-cpus`` CPUs), ``auto`` (the cluster this machine belongs to, after ``ray start``),
+``HOST:PORT`` (a head node's GCS address) or ``ray://HOST:10001`` (a remote cluster's
+client port). On a cluster, ``--storage``
 must be a directory every node can write (a shared file system, or ``s3://...``) so
 checkpoints survive the node that wrote them. See docs/python.md.
 """
@@ -227,7 +228,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     ap.add_argument("--checkpoint-every", type=int, default=1, help="updates between checkpoints handed to Tune")
     ap.add_argument("--name", default="trinav-sweep")
     ap.add_argument("--storage", default="~/ray_results", help="experiment storage (shared on a cluster)")
-    ap.add_argument("--address", default="local", help="local, auto, or ray://HOST:10001")
+    ap.add_argument("--address", default="local", help="local, auto, HOST:PORT of a head node, or ray://HOST:10001")
     ap.add_argument("--num-cpus", type=int, default=None, help="CPUs of a local instance (default: all)")
     ap.add_argument("--cpus-per-trial", type=float, default=1.0)
     ap.add_argument("--max-concurrent", type=int, default=0, help="0 = as many as the CPUs allow")
