@@ -149,16 +149,26 @@ impl PyScenario {
         };
         let shared = match own {
             Some(_) => None,
-            None => Some(planner.cast::<PyPlanner>().map_err(|_| {
-                pyo3::exceptions::PyTypeError::new_err("planner must be a trinav.Planner or a method name")
-            })?),
+            None => Some(
+                planner
+                    .cast::<PyPlanner>()
+                    .map_err(|_| {
+                        pyo3::exceptions::PyTypeError::new_err(
+                            "planner must be a trinav.Planner or a method name",
+                        )
+                    })?
+                    .borrow(),
+            ),
         };
-        let shared_ref = shared.map(|b| b.borrow());
         let mut lock = None;
-        let p: &mut dyn trinav_core::Planner = match (&mut own, &shared_ref) {
+        let p: &mut dyn trinav_core::Planner = match (&mut own, &shared) {
             (Some(p), _) => p.as_mut(),
             (None, Some(r)) => lock.insert(r.lock()?).as_mut(),
-            (None, None) => unreachable!("one of the two planner sources is set"),
+            (None, None) => {
+                return Err(pyo3::exceptions::PyTypeError::new_err(
+                    "planner must be a trinav.Planner or a method name",
+                ))
+            }
         };
         let sc = &self.inner;
         let (header, summary) = py.detach(|| {
