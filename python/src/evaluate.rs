@@ -19,13 +19,14 @@ fn row_dict<'py>(py: Python<'py>, r: &EpisodeRow) -> PyResult<Bound<'py, PyDict>
     d.set_item("method", &r.method)?;
     let none = py.None();
     match &r.instance.world {
-        World::Suite { size, level, layout_seed } => {
+        World::Suite { suite, size, level, layout_seed } => {
+            d.set_item("suite", suite.as_str())?;
             d.set_item("size", size)?;
             d.set_item("level", level.to_string())?;
             d.set_item("layout_seed", layout_seed)?;
         }
         World::File { .. } => {
-            for k in ["size", "level", "layout_seed"] {
+            for k in ["suite", "size", "level", "layout_seed"] {
                 d.set_item(k, &none)?;
             }
         }
