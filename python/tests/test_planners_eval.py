@@ -153,3 +153,11 @@ def test_evaluate_refuses_bad_arguments():
         trinav.evaluate(["goal"], sizes=[5], levels=["low"], layouts=1, targets=20)
     with pytest.raises(ValueError, match="unknown suite"):
         trinav.evaluate(["goal"], suite="nope")
+
+
+def test_the_two_suites_are_different_worlds_and_rows_say_which():
+    paper = trinav.Scenario.suite_cell(5, "high", seed=3, suite="paper")
+    dense = trinav.Scenario.suite_cell(5, "high", seed=3, suite="dense")
+    assert paper.to_dict() != dense.to_dict()
+    rows = trinav.evaluate(["goal"], sizes=[5], levels=["low"], layouts=1, targets=1, suite="dense")
+    assert [r["suite"] for r in rows] == ["dense"]

@@ -60,3 +60,15 @@ def test_callback_errors_propagate_and_resume_checks_the_environment(tmp_path):
                      env_overrides={"signed_bearing": True})
     with pytest.raises(ValueError, match="no-such"):
         trinav.train("paper-nomap", steps=STEPS, resume=str(tmp_path / "no-such"))
+
+
+def test_the_suite_decides_the_training_worlds():
+    # A preset's suite worlds follow the suite given; `dense` is the CLI preset's own.
+    assert trinav.SUITES == ("paper", "dense")
+    assert trinav.preset_config("paper-nomap")["env"]["world"]["suite"] == "paper"
+    assert trinav.preset_config("paper-nomap", suite="dense")["env"]["world"]["suite"] == "dense"
+    a = trinav.train("paper-nomap", seed=1, steps=2048, eval_freq=0, suite="paper")
+    b = trinav.train("paper-nomap", seed=1, steps=2048, eval_freq=0, suite="dense")
+    assert a["updates"][0]["train/loss"] != b["updates"][0]["train/loss"]
+    with pytest.raises(ValueError, match="unknown suite `sparse`; known suites: paper, dense"):
+        trinav.preset_config("paper-nomap", suite="sparse")
