@@ -131,7 +131,7 @@ pub fn evaluate<'py>(
             (runner::instances(suite, &sizes, &levels, first_layout, layouts, k), Files::new())
         }
     };
-    let spec = EvalSpec { methods, instances, files, dynamics, sensor_noise: noise };
+    let spec = EvalSpec { methods, instances, files, dynamics, sensor_noise: noise, command_latency_s: None };
     let probe = spec.instances[0].scenario(&spec.files).map_err(crate::chain_err)?;
     for m in &spec.methods {
         crate::guard("evaluate", || {

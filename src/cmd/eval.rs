@@ -64,6 +64,11 @@ pub struct Args {
     /// Sensor noise: on (the scenario's noise model) or off.
     #[arg(long, default_value = "on", value_parser = ["on", "off"])]
     pub noise: String,
+    /// Command latency (ms, 0 to 1000) for every world: a command takes effect this long
+    /// after it is issued (the radio link of a real flight). Default: each scenario's own
+    /// `vehicle.command_latency_s` (0 for suite cells).
+    #[arg(long)]
+    pub latency_ms: Option<f64>,
     /// Directory of the shipped policies (default: ./policies or $TRINAV_POLICIES).
     #[arg(long)]
     pub policies: Option<PathBuf>,
@@ -106,7 +111,14 @@ pub fn run(args: Args) -> Result<()> {
         let files = load_scenarios(&args.scenarios)?;
         (file_instances(&files, args.targets, args.repeats)?, files)
     };
+    if let Some(ms) = args.latency_ms {
+        anyhow::ensure!(
+            ms.is_finite() && (0.0..=1000.0).contains(&ms),
+            "--latency-ms: {ms} is out of range (allowed: 0 to 1000)"
+        );
+    }
     let spec = EvalSpec {
+        command_latency_s: args.latency_ms.map(|ms| ms / 1000.0),
         methods: args.methods.clone(),
         instances,
         files,
@@ -227,6 +239,17 @@ mod tests {
         let d = std::env::temp_dir().join(format!("trinav-cmd-eval-{name}-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&d);
         d
+    }
+
+    #[test]
+    fn latency_is_checked_and_a_changed_latency_refuses_the_old_rows() {
+        let out = tmp("latency");
+        let e = format!("{:#}", eval(&out, &["--methods", "goal", "--latency-ms", "2000"]).unwrap_err());
+        assert!(e.contains("--latency-ms: 2000 is out of range (allowed: 0 to 1000)"), "{e}");
+        assert!(!out.exists());
+        eval(&out, &["--methods", "goal", "--latency-ms", "50"]).unwrap();
+        let e = format!("{:#}", eval(&out, &["--methods", "goal", "--latency-ms", "100"]).unwrap_err());
+        assert!(e.contains("command_latency_s: 0.05 -> 0.1"), "{e}");
     }
 
     #[test]

@@ -42,6 +42,9 @@ pub struct Manifest {
     pub dynamics: String,
     /// Sensor noise on or off.
     pub sensor_noise: bool,
+    /// Command latency replacing every scenario's (s); `None`: each scenario's own.
+    #[serde(default)]
+    pub command_latency_s: Option<f64>,
     /// Suite -> size -> rules, for the suites the instances use.
     pub suites: BTreeMap<String, BTreeMap<String, SuiteRules>>,
     /// Scenario file (as given) -> SHA-256 of its bytes.
@@ -78,6 +81,7 @@ impl Manifest {
             trinav: binary_version(),
             dynamics: spec.dynamics.to_string(),
             sensor_noise: spec.sensor_noise,
+            command_latency_s: spec.command_latency_s,
             suites,
             scenario_files,
             methods,

@@ -250,6 +250,9 @@ pub struct EvalSpec {
     pub dynamics: DynamicsKind,
     /// Sensor noise on (the scenario's noise model) or off.
     pub sensor_noise: bool,
+    /// Command latency (s) for every world, replacing the scenario's
+    /// `vehicle.command_latency_s`; `None` keeps each scenario's own (0 for suite cells).
+    pub command_latency_s: Option<f64>,
 }
 
 /// Runs one episode and reduces it to a row.
@@ -259,7 +262,10 @@ pub fn run_one(
     spec: &EvalSpec,
     factory: &dyn PlannerFactory,
 ) -> Result<EpisodeRow> {
-    let scenario = inst.scenario(&spec.files)?;
+    let mut scenario = inst.scenario(&spec.files)?;
+    if let Some(l) = spec.command_latency_s {
+        scenario.vehicle.command_latency_s = l;
+    }
     fly(method, inst, &scenario, spec.dynamics, spec.sensor_noise, factory)
 }
 

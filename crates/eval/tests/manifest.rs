@@ -26,6 +26,7 @@ fn spec(methods: &[&str], suite: Suite) -> EvalSpec {
         files: Files::new(),
         dynamics: DynamicsKind::Kinematic,
         sensor_noise: true,
+        command_latency_s: None,
     }
 }
 
@@ -45,6 +46,9 @@ fn a_changed_noise_or_dynamics_setting_is_refused_by_name() {
     let quad = EvalSpec { dynamics: DynamicsKind::Quadrotor, ..base.clone() };
     let e = refusal(&d, &Manifest::of(&quad, &reg).unwrap());
     assert!(e.contains("dynamics: \"kinematic\" -> \"quadrotor\""), "{e}");
+    let late = EvalSpec { command_latency_s: Some(0.05), ..base.clone() };
+    let e = refusal(&d, &Manifest::of(&late, &reg).unwrap());
+    assert!(e.contains("command_latency_s: null -> 0.05"), "{e}");
     // The same settings resume; --restart starts the folder over under the new ones.
     claim(&d, &Manifest::of(&base, &reg).unwrap(), false).unwrap();
     claim(&d, &Manifest::of(&quad, &reg).unwrap(), true).unwrap();

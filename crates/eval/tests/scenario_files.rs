@@ -35,6 +35,7 @@ fn scenario_files_are_flown_summarised_and_resumed() {
         files,
         dynamics: DynamicsKind::Kinematic,
         sensor_noise: false,
+        command_latency_s: None,
     };
     // Two files x one target x two repeats.
     assert_eq!(spec.instances.len(), 4);

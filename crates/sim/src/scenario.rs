@@ -112,12 +112,21 @@ pub struct VehicleConfig {
     pub r_max: f64,
     /// Control period: each command is held this long (s, in (0, 1], default 0.1).
     pub dt: f64,
+    /// Command latency (s, in [0, 1], default 0): a command takes effect this long after
+    /// it is issued (the radio link and the firmware's queue on a real vehicle); until
+    /// then the previous one holds. Written to files only when set.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub command_latency_s: f64,
     /// Parameters of the `kinematic` model.
     pub kinematic: KinematicConfig,
     /// Parameters of the `quadrotor` model (`[vehicle.quadrotor]`, default: Crazyflie 2.1;
     /// see docs/quadrotor.md). Written to files only when it differs from the default.
     #[serde(skip_serializing_if = "is_default_quadrotor")]
     pub quadrotor: QuadrotorConfig,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 fn is_default_quadrotor(q: &QuadrotorConfig) -> bool {
@@ -133,6 +142,7 @@ impl Default for VehicleConfig {
             r_min: -1.0,
             r_max: 1.0,
             dt: 0.1,
+            command_latency_s: 0.0,
             kinematic: KinematicConfig::default(),
             quadrotor: QuadrotorConfig::default(),
         }
@@ -154,6 +164,7 @@ impl VehicleConfig {
         }
         check_positive("vehicle.dt", self.dt)?;
         check_range("vehicle.dt", self.dt, 0.0, 1.0)?;
+        check_range("vehicle.command_latency_s", self.command_latency_s, 0.0, 1.0)?;
         self.kinematic.validate()?;
         self.quadrotor.validate().map_err(|e| e.within("vehicle.quadrotor"))
     }

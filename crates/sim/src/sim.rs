@@ -122,6 +122,9 @@ pub struct Sim {
     /// Obstacle index each returned reading came from, in beam order.
     sources: Vec<Option<usize>>,
     est_pose: Pose2,
+    /// Commands issued but not all applied yet (with `vehicle.command_latency_s`), oldest
+    /// first.
+    issued: std::collections::VecDeque<f64>,
 }
 
 /// Builds the dynamics model of `kind` for a scenario.
@@ -177,6 +180,7 @@ impl Sim {
             ranges: Vec::with_capacity(scenario.sensors.beams.len()),
             sources: Vec::with_capacity(scenario.sensors.beams.len()),
             est_pose: scenario.start.pose(),
+            issued: std::collections::VecDeque::new(),
         };
         sim.reset(opts.seed);
         Ok(sim)
@@ -191,6 +195,7 @@ impl Sim {
         self.step = 0;
         self.energy = 0.0;
         self.termination = None;
+        self.issued.clear();
         self.world.set_time(0.0);
         self.sense();
     }
@@ -216,6 +221,36 @@ impl Sim {
         let pose = self.dynamics.state().pose();
         self.sensor.read(&self.world, &pose, &mut self.rng, &mut self.ranges, &mut self.sources);
         self.est_pose = self.sensor.estimate_pose(&pose, &mut self.rng);
+    }
+
+    /// Holds command `r` (issued now) for one control period and returns the energy. With
+    /// a command latency L = k dt + f, the vehicle flies, during this period, the command
+    /// issued k + 1 periods ago for f seconds and then the one issued k periods ago; before
+    /// the first command arrives it flies straight (r = 0).
+    fn actuate(&mut self, r: f64) -> f64 {
+        let v = self.scenario.vehicle;
+        let wind = self.scenario.wind.vector();
+        let sp = |r: f64| Setpoint { u: v.speed, v: 0.0, z: v.altitude, r };
+        let lat = v.command_latency_s;
+        if lat <= 0.0 {
+            return self.dynamics.step(&sp(r), v.dt, wind);
+        }
+        // Whole periods and the remainder, robust to lat being a float multiple of dt.
+        let k = (lat / v.dt + 1e-9).floor() as usize;
+        let f = lat - k as f64 * v.dt;
+        self.issued.push_back(r);
+        let n = self.issued.len();
+        let ago = |j: usize| if n > j { self.issued[n - 1 - j] } else { 0.0 };
+        let (older, newer) = (ago(k + 1), ago(k));
+        let e = if f > 1e-9 {
+            self.dynamics.step(&sp(older), f, wind) + self.dynamics.step(&sp(newer), v.dt - f, wind)
+        } else {
+            self.dynamics.step(&sp(newer), v.dt, wind)
+        };
+        while self.issued.len() > k + 2 {
+            self.issued.pop_front();
+        }
+        e
     }
 
     /// Episode time (s): step index times dt.
@@ -328,8 +363,7 @@ impl Sim {
         }
         let v = self.scenario.vehicle;
         let r = r_cmd.clamp(v.r_min, v.r_max);
-        let sp = Setpoint { u: v.speed, v: 0.0, z: v.altitude, r };
-        let e = self.dynamics.step(&sp, v.dt, self.scenario.wind.vector());
+        let e = self.actuate(r);
         self.energy += e;
         self.step += 1;
         self.world.set_time(self.time());

@@ -211,6 +211,7 @@ fn eval_stage(
         files: Files::new(),
         dynamics: DynamicsKind::Kinematic,
         sensor_noise: true,
+        command_latency_s: None,
     };
     let new = Manifest::of(&spec, factory)?;
     let manifest_path = dir.join(manifest::MANIFEST_FILE);
