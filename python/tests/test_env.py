@@ -138,8 +138,9 @@ def test_unknown_names_and_overrides_are_refused_by_name():
 
 
 def test_env_overrides_change_the_environment():
-    base = trinav.NavEnv("paper-nomap")
-    bigger = trinav.NavEnv("paper-nomap", env_overrides={"reward": {"r_bar": 500.0}})
+    # The dense suite: its obstacles are close enough to the start for a full-rate turn to hit.
+    base = trinav.NavEnv("paper-nomap", suite="dense")
+    bigger = trinav.NavEnv("paper-nomap", suite="dense", env_overrides={"reward": {"r_bar": 500.0}})
     def terminal_reward(env):
         env.reset(seed=5)
         while True:

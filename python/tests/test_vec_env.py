@@ -55,7 +55,9 @@ def run_vector(v, steps, action):
 
 
 def test_vector_autoreset_keeps_terminal_observations_and_episode_statistics():
-    v = trinav.VecNavEnv(N, preset="paper-nomap", seed=3)
+    # The dense suite's worlds put obstacles close enough to the start that some full-rate
+    # turns end in a collision and others circle to the step limit: both ends are seen.
+    v = trinav.VecNavEnv(N, preset="paper-nomap", suite="dense", seed=3)
     finished = run_vector(v, 600, 1.0)
     assert any(t for *_, t, _ in finished), "some full-rate turns hit an obstacle or leave"
     assert any(tr for *_, tr in finished), "some full-rate turns circle until the step limit"
@@ -156,7 +158,7 @@ def test_native_core_refuses_wrong_buffers_without_crashing():
 
 
 def test_sb3_protocol_reset_on_done_and_terminal_observation():
-    v = SB3VecNavEnv(N, preset="paper-nomap", seed=3)
+    v = SB3VecNavEnv(N, preset="paper-nomap", suite="dense", seed=3)
     assert v.num_envs == N and v.observation_space.shape == (10,) and v.action_space.shape == (1,)
     obs = v.reset()
     assert obs.shape == (N, 10)
