@@ -228,24 +228,25 @@ impl Sim {
     /// issued k + 1 periods ago for f seconds and then the one issued k periods ago; before
     /// the first command arrives it flies straight (r = 0).
     fn actuate(&mut self, r: f64) -> f64 {
-        let v = self.scenario.vehicle;
+        // The scalars only: the vehicle config holds the whole quadrotor parameter set.
+        let v = &self.scenario.vehicle;
+        let (speed, altitude, dt, lat) = (v.speed, v.altitude, v.dt, v.command_latency_s);
         let wind = self.scenario.wind.vector();
-        let sp = |r: f64| Setpoint { u: v.speed, v: 0.0, z: v.altitude, r };
-        let lat = v.command_latency_s;
+        let sp = |r: f64| Setpoint { u: speed, v: 0.0, z: altitude, r };
         if lat <= 0.0 {
-            return self.dynamics.step(&sp(r), v.dt, wind);
+            return self.dynamics.step(&sp(r), dt, wind);
         }
         // Whole periods and the remainder, robust to lat being a float multiple of dt.
-        let k = (lat / v.dt + 1e-9).floor() as usize;
-        let f = lat - k as f64 * v.dt;
+        let k = (lat / dt + 1e-9).floor() as usize;
+        let f = lat - k as f64 * dt;
         self.issued.push_back(r);
         let n = self.issued.len();
         let ago = |j: usize| if n > j { self.issued[n - 1 - j] } else { 0.0 };
         let (older, newer) = (ago(k + 1), ago(k));
         let e = if f > 1e-9 {
-            self.dynamics.step(&sp(older), f, wind) + self.dynamics.step(&sp(newer), v.dt - f, wind)
+            self.dynamics.step(&sp(older), f, wind) + self.dynamics.step(&sp(newer), dt - f, wind)
         } else {
-            self.dynamics.step(&sp(newer), v.dt, wind)
+            self.dynamics.step(&sp(newer), dt, wind)
         };
         while self.issued.len() > k + 2 {
             self.issued.pop_front();
