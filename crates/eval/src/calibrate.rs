@@ -185,37 +185,35 @@ pub fn evaluate(
     factory: &dyn PlannerFactory,
 ) -> Result<std::result::Result<Vec<CellStats>, String>> {
     let size = space.suite_size()?;
-    let mut jobs = Vec::new();
-    for m in &space.methods {
-        for level in Level::ALL {
-            for seed in space.first_layout..space.first_layout + space.layouts {
-                for t in 0..space.targets.min(rules.targets) {
-                    jobs.push((m.as_str(), Instance::suite(Suite::Paper, space.size, level, seed, t)));
-                }
-            }
-        }
-    }
-    // Rules too tight for a level's obstacle count would leave obstacles out, and flatter
-    // the clearance: such a candidate is infeasible.
+    // Each layout once: the feasibility check and every (method, target) episode share it.
+    let mut worlds = Vec::new();
     for level in Level::ALL {
         let (ns, nd) = level.counts(size);
         for seed in space.first_layout..space.first_layout + space.layouts {
-            let placed = cell_with_rules(Suite::Paper, rules, size, level, seed).obstacles.len();
-            if placed < ns + nd {
+            let sc = cell_with_rules(Suite::Paper, rules, size, level, seed);
+            // Rules too tight for a level's obstacle count would leave obstacles out, and
+            // flatter the clearance: such a candidate is infeasible.
+            if sc.obstacles.len() < ns + nd {
                 return Ok(Err(format!(
-                    "infeasible: layout {seed} of {level} places {placed} of {} obstacles",
+                    "infeasible: layout {seed} of {level} places {} of {} obstacles",
+                    sc.obstacles.len(),
                     ns + nd
                 )));
+            }
+            worlds.push((level, seed, sc));
+        }
+    }
+    let mut jobs = Vec::new();
+    for m in &space.methods {
+        for (level, seed, sc) in &worlds {
+            for t in 0..space.targets.min(rules.targets) {
+                jobs.push((m.as_str(), Instance::suite(Suite::Paper, space.size, *level, *seed, t), sc));
             }
         }
     }
     let rows: Vec<EpisodeRow> = jobs
         .par_iter()
-        .map(|(m, inst)| {
-            let (_, level, seed) = inst.suite_cell().expect("suite instance");
-            let sc = cell_with_rules(Suite::Paper, rules, size, level, seed);
-            fly(m, inst, &sc, DynamicsKind::Kinematic, true, factory)
-        })
+        .map(|(m, inst, sc)| fly(m, inst, sc, DynamicsKind::Kinematic, true, factory))
         .collect::<Result<_>>()?;
     Ok(Ok(summarise(&rows, &space.methods)
         .into_iter()

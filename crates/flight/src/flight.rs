@@ -19,10 +19,10 @@ use crate::trace::FlightTraceWriter;
 use serde::Serialize;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
-use trinav_core::{wrap_angle, ConfigError, Planner, PlannerInput, Pose2, RangeReading, Shape, Vec2};
+use trinav_core::{wrap_angle, ConfigError, Planner, PlannerInput, Pose2, RangeReading, Vec2};
 use trinav_sim::{
-    DynamicObs, DynamicsKind, FinalState, RangeSensor, RayCaster, Scenario, Sim, SimOptions, StepRecord,
-    Termination, TraceHeader, TraceOutcome, World,
+    DynamicsKind, FinalState, RangeSensor, RayCaster, Scenario, Sim, SimOptions, StepRecord, Termination,
+    TraceHeader, TraceOutcome, World,
 };
 
 /// The landing is down when the estimate is this close above the final setpoint (m).
@@ -560,17 +560,7 @@ pub fn fly(
         let r_est = prev_pose.map_or(0.0, |p: Pose2| wrap_angle(pose.yaw - p.yaw) / dt);
         prev_pose = Some(pose);
         let cl = world.clearance(pose.position());
-        let dynamic = dyn_idx
-            .iter()
-            .map(|&i| match world.shape(i) {
-                Shape::Circle(c) => DynamicObs { x: c.c.x, y: c.c.y, radius: c.r },
-                Shape::Segment(s) => DynamicObs {
-                    x: 0.5 * (s.a.x + s.b.x),
-                    y: 0.5 * (s.a.y + s.b.y),
-                    radius: s.half_thickness,
-                },
-            })
-            .collect();
+        let dynamic = trinav_sim::episode::dynamic_snapshot(&world, &dyn_idx);
         let rec = StepRecord {
             step: records.len(),
             t,

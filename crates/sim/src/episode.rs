@@ -1,6 +1,7 @@
 //! Running a planner through one episode, with per-step records.
 
 use crate::sim::{Sim, SimError, Termination};
+use crate::world::World;
 use crate::VehicleState;
 use serde::{Deserialize, Serialize};
 use trinav_core::{Planner, Shape};
@@ -184,6 +185,22 @@ impl Default for EpisodeOptions {
     }
 }
 
+/// Where the obstacles at `indices` (the moving ones) are now, for a step record: a
+/// cylinder's centre and radius, a wall's midpoint and half thickness.
+pub fn dynamic_snapshot(world: &World, indices: &[usize]) -> Vec<DynamicObs> {
+    indices
+        .iter()
+        .map(|&i| match world.shape(i) {
+            Shape::Circle(c) => DynamicObs { x: c.c.x, y: c.c.y, radius: c.r },
+            Shape::Segment(sg) => DynamicObs {
+                x: 0.5 * (sg.a.x + sg.b.x),
+                y: 0.5 * (sg.a.y + sg.b.y),
+                radius: sg.half_thickness,
+            },
+        })
+        .collect()
+}
+
 /// Runs `planner` from the sim's current state until the episode ends (the caller resets
 /// both beforehand; this calls `planner.reset()` only if the sim is at step 0). Records
 /// every step and times the planner.
@@ -212,17 +229,7 @@ pub fn run_episode_with(
         if opts.record {
             let s = sim.state();
             let w = sim.world();
-            let dynamic = dyn_idx
-                .iter()
-                .map(|&i| match w.shape(i) {
-                    Shape::Circle(c) => DynamicObs { x: c.c.x, y: c.c.y, radius: c.r },
-                    Shape::Segment(sg) => DynamicObs {
-                        x: 0.5 * (sg.a.x + sg.b.x),
-                        y: 0.5 * (sg.a.y + sg.b.y),
-                        radius: sg.half_thickness,
-                    },
-                })
-                .collect();
+            let dynamic = dynamic_snapshot(w, &dyn_idx);
             let cl = w.clearance(s.pose().position());
             records.push(StepRecord {
                 step: sim.step_index(),
