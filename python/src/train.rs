@@ -14,26 +14,7 @@ use trinav_ppo::{TrainOptions, Trainer, UpdateLog};
 /// One update's statistics under SB3's logger names (`time/fps`, `train/approx_kl`, ...).
 fn update_dict<'py>(py: Python<'py>, u: &UpdateLog) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    let values: [Option<f64>; COLUMNS.len()] = [
-        Some(u.iteration as f64),
-        Some(u.total_timesteps as f64),
-        Some(u.fps),
-        Some(u.time_elapsed),
-        u.ep_rew_mean,
-        u.ep_len_mean,
-        Some(u.value_loss),
-        Some(u.policy_gradient_loss),
-        Some(u.entropy_loss),
-        Some(u.loss),
-        Some(u.approx_kl),
-        Some(u.clip_fraction),
-        Some(u.explained_variance),
-        Some(u.std),
-        Some(u.learning_rate),
-        Some(u.n_updates as f64),
-        u.eval_mean_reward,
-        u.eval_success_rate,
-    ];
+    let values = u.row();
     for (k, v) in COLUMNS.iter().zip(values) {
         if let Some(v) = v {
             // Counters stay integers in Python.

@@ -150,6 +150,11 @@ pub struct NavEnvConfig {
     /// With the map, also give the policy the normalised ranges at t and t-1 after the
     /// 68 inputs (74 with three beams; beyond the paper; default false).
     pub map_with_ranges: bool,
+    /// The teacher whose commands the imitation term (`PpoConfig::bc_coef`) pulls the
+    /// policy towards (beyond the paper; default none). It only labels states; the
+    /// environment's dynamics, observations and rewards are the same with or without it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub teacher: Option<crate::teacher::TeacherConfig>,
 }
 
 impl Default for NavEnvConfig {
@@ -166,6 +171,7 @@ impl Default for NavEnvConfig {
             randomization: Randomization::default(),
             signed_bearing: false,
             map_with_ranges: false,
+            teacher: None,
         }
     }
 }
@@ -180,6 +186,9 @@ impl NavEnvConfig {
             s.validate().map_err(|e| e.within("sshape"))?;
         }
         self.randomization.validate()?;
+        if let Some(t) = &self.teacher {
+            t.validate()?;
+        }
         if let WorldDistribution::Suite { cells, .. } = &self.world {
             if cells.is_empty() {
                 return Err(ConfigError::new("world.cells", "at least one (size, level) cell is required"));

@@ -4,6 +4,7 @@
 use crate::config::{NavEnvConfig, Randomization, WorldDistribution};
 use crate::observer::Observer;
 use crate::reward::{reward, StepEnd};
+use crate::teacher::Teacher;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use trinav_core::{ConfigError, Vec2};
@@ -22,6 +23,7 @@ pub struct NavEnv {
     r_min: f64,
     r_max: f64,
     last_outcome: Option<Termination>,
+    teacher: Option<Teacher>,
 }
 
 impl NavEnv {
@@ -41,7 +43,9 @@ impl NavEnv {
         .with_grid_stats(cfg.reward.c3 != 0.0)
         .with_signed_bearing(cfg.signed_bearing)
         .with_ranges_after_map(cfg.map_with_ranges);
+        let teacher = cfg.teacher.as_ref().map(Teacher::new).transpose()?;
         Ok(Self {
+            teacher,
             obs_len: observer.obs_len(),
             observer,
             r_min: probe.vehicle.r_min,
@@ -181,6 +185,9 @@ impl Env for NavEnv {
         let d0 = (sim.target() - pose.position()).norm();
         let divisor = self.cfg.distance_scale.divisor(workspace_diagonal(&scenario), d0);
         self.observer.reset(pose, sim.ranges(), sim.target(), divisor, obs);
+        if let Some(t) = &mut self.teacher {
+            t.reset(&sim);
+        }
         self.sim = Some(sim);
     }
 
@@ -193,6 +200,9 @@ impl Env for NavEnv {
             }
         }
         let report = sim.step(r).expect("a clipped finite action is always accepted");
+        if let Some(t) = &mut self.teacher {
+            t.after_step(r.clamp(self.r_min, self.r_max), sim);
+        }
         let pose = sim.estimated_pose();
         let target = sim.target();
         let o = self.observer.observe(pose, sim.ranges(), target, obs);
@@ -211,6 +221,16 @@ impl Env for NavEnv {
             terminated: matches!(end, StepEnd::Success | StepEnd::Failure),
             truncated: report.termination == Some(Termination::Timeout),
             success: report.termination.map(|t| t == Termination::Success),
+        }
+    }
+
+    fn teacher_action(&mut self, out: &mut [f32]) -> bool {
+        match (&mut self.teacher, &self.sim) {
+            (Some(t), Some(sim)) if sim.termination().is_none() => {
+                out[0] = t.action(sim) as f32;
+                true
+            }
+            _ => false,
         }
     }
 }

@@ -11,6 +11,7 @@ pub mod observer;
 pub mod presets;
 pub mod reward;
 pub mod state;
+pub mod teacher;
 pub mod train;
 
 pub use config::{Blocker, NavEnvConfig, Randomization, WorldDistribution};
@@ -18,3 +19,4 @@ pub use env::NavEnv;
 pub use learned::{LearnedError, LearnedPlanner};
 pub use meta::{EnvMeta, MetaError};
 pub use observer::Observer;
+pub use teacher::{Teacher, TeacherConfig, TeacherKnowledge};

@@ -321,3 +321,67 @@ fn the_beyond_paper_configs_parse_and_differ_from_their_presets_as_documented() 
         assert_eq!(undone, preset(base).unwrap().env, "{file}");
     }
 }
+
+/// The teacher only labels: the same actions give the same observations and rewards with
+/// it or without it, and its labels are commands within the bounds.
+#[test]
+fn a_teacher_labels_states_without_changing_the_episode() {
+    use trinav_nav::{TeacherConfig, TeacherKnowledge};
+    let base = trinav_nav::presets::preset("paper-standard").unwrap().env;
+    for knows in [TeacherKnowledge::Oracle, TeacherKnowledge::Seen] {
+        let with =
+            NavEnvConfig { teacher: Some(TeacherConfig { knows, ..Default::default() }), ..base.clone() };
+        let (mut a, mut b) = (NavEnv::new(base.clone()).unwrap(), NavEnv::new(with).unwrap());
+        let (mut oa, mut ob) = (vec![0.0; 68], vec![0.0; 68]);
+        let mut label = [0.0f32];
+        for ep in 0..3u64 {
+            a.reset(ep, &mut oa);
+            b.reset(ep, &mut ob);
+            assert!(!a.teacher_action(&mut label), "no teacher configured");
+            for k in 0..150 {
+                assert!(b.teacher_action(&mut label), "{knows:?}: no label at step {k}");
+                assert!((-1.0..=1.0).contains(&label[0]), "{knows:?}: label {}", label[0]);
+                let act = [(0.3 * k as f32).sin()];
+                let (sa, sb) = (a.step(&act, &mut oa), b.step(&act, &mut ob));
+                assert_eq!(sa, sb);
+                assert_eq!(oa, ob);
+                if sa.done() {
+                    assert!(!b.teacher_action(&mut label), "a finished episode has no label");
+                    break;
+                }
+            }
+        }
+    }
+}
+
+/// The `seen` teacher knows only what the beams returned: with a cylinder beside the
+/// front beam (missed by it, but in the vehicle's way) it flies at the target as if the
+/// world were empty, while the oracle already turns away.
+#[test]
+fn the_seen_teacher_ignores_what_no_beam_returned() {
+    use trinav_nav::{Teacher, TeacherConfig, TeacherKnowledge};
+    use trinav_sim::{Scenario, Sim, SimOptions};
+    let world = |obstacles: &str| {
+        Scenario::from_toml_str(&format!(
+            "name = \"t\"\nworkspace = {{ x_min = -4.0, x_max = 4.0, y_min = -4.0, y_max = 4.0 }}\n\
+             start = {{ x = 0.0, y = 0.0, yaw = 0.0 }}\ntargets = [{{ x = 3.5, y = 0.0 }}]\n\
+             obstacles = [{obstacles}]\n"
+        ))
+        .unwrap()
+    };
+    let opts = SimOptions { sensor_noise: false, ..SimOptions::default() };
+    let label = |sc: &Scenario, knows| {
+        let sim = Sim::new(sc, 0, &opts).unwrap();
+        let mut t = Teacher::new(&TeacherConfig { knows, ..Default::default() }).unwrap();
+        t.reset(&sim);
+        (t.action(&sim), t.seen_count())
+    };
+    // Centre 0.25 m off the line: the front beam passes 0.05 m from its surface, the body
+    // (0.07 m) plus the oracle's margin (0.05 m) would not.
+    let blocked = world("{ shape = \"cylinder\", x = 1.5, y = 0.25, radius = 0.2 }");
+    let empty = world("");
+    let (seen, n_seen) = label(&blocked, TeacherKnowledge::Seen);
+    assert_eq!(n_seen, 0);
+    assert_eq!(seen, label(&empty, TeacherKnowledge::Oracle).0);
+    assert_ne!(label(&blocked, TeacherKnowledge::Oracle).0, seen);
+}

@@ -147,6 +147,18 @@ impl Planner for Oracle {
     }
 
     fn plan(&mut self, input: &PlannerInput<'_>) -> f64 {
+        let cmd = self.choose(input);
+        self.commit(cmd, input.dt);
+        cmd
+    }
+}
+
+impl Oracle {
+    /// The command the oracle would give now, without advancing its own state (the last
+    /// command and the yaw-rate estimate of its internal model). A teacher labelling the
+    /// states another controller drives calls this, then [`Oracle::commit`] with the
+    /// command that was actually applied, so its model tracks the real vehicle.
+    pub fn choose(&mut self, input: &PlannerInput<'_>) -> f64 {
         let cfg = self.cfg;
         let n = cfg.horizon_steps;
         let dt = input.dt;
@@ -244,10 +256,15 @@ impl Planner for Oracle {
                 }
             }
         }
-        let cmd = best.3.clamp(r_min, r_max);
+        best.3.clamp(r_min, r_max)
+    }
+
+    /// Records `cmd` (rad/s, already clipped) as the command applied for the next period
+    /// of `dt` seconds.
+    pub fn commit(&mut self, cmd: f64, dt: f64) {
+        let lag = YawLag::new(self.cfg.yaw_time_constant_s, dt);
         self.r_prev = cmd;
         self.r_est = lag.a * self.r_est + (1.0 - lag.a) * cmd;
-        cmd
     }
 }
 

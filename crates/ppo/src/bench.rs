@@ -27,12 +27,17 @@ pub fn gradient_step_us(cfg: &PpoConfig, obs_dim: usize, act_dim: usize, iters: 
         old_values: (0..b).map(|_| rng.random_range(-1.0..1.0)).collect(),
         advantages: (0..b).map(|_| rng.random_range(-1.0..1.0)).collect(),
         returns: (0..b).map(|_| rng.random_range(-1.0..1.0)).collect(),
+        teacher: Vec::new(),
+        teacher_w: Vec::new(),
     };
     let c = LossCoefs {
         clip: cfg.clip_range as f32,
         clip_vf: None,
         ent_coef: cfg.ent_coef as f32,
         vf_coef: cfg.vf_coef as f32,
+        bc: 0.0,
+        bc_nll: false,
+        ppo_w: 1.0,
     };
     let mut ws = GradWorkspace::new(&model, b);
     let mut grads = vec![0.0; params.len()];

@@ -109,6 +109,53 @@ pub struct PpoConfig {
     pub clip_reward: f64,
     /// Epsilon added to variances before the square root in the normalisers (default 1e-8).
     pub norm_epsilon: f64,
+    /// Weight of the imitation term `bc_coef * mean (mu(s) - a_teacher(s))^2` in the actor
+    /// loss, on the states the policy itself visits (DAgger labels, asked of the
+    /// environment's teacher through [`crate::Env::teacher_action`]). 0 (the default) is
+    /// plain PPO; range [0, 1000].
+    #[serde(skip_serializing_if = "is_zero")]
+    pub bc_coef: f64,
+    /// Fraction of `total_timesteps` over which the imitation weight falls linearly from
+    /// `bc_coef` to 0; the rest of the run is plain PPO fine-tuning. Range (0, 1]
+    /// (default 1).
+    #[serde(skip_serializing_if = "is_one")]
+    pub bc_anneal_frac: f64,
+    /// The imitation term's form: `mse`, the squared gap of the mean (default), or `nll`,
+    /// the negative log-likelihood of the teacher's action under the policy's Gaussian,
+    /// which also fits its standard deviation to the gap.
+    #[serde(skip_serializing_if = "BcObjective::is_default")]
+    pub bc_objective: BcObjective,
+    /// Hand over from imitation to PPO: the surrogate and entropy terms are weighted by
+    /// `1 - w / bc_coef` (w the imitation weight now), so the actor starts as pure
+    /// imitation (DAgger) and ends as pure PPO; the critic learns throughout. Default
+    /// false (both terms at full weight from the start).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub bc_handover: bool,
+}
+
+/// Form of the imitation term ([`PpoConfig::bc_objective`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum BcObjective {
+    /// `mean w (mu - a*)^2`.
+    #[default]
+    Mse,
+    /// `mean w (-log pi(a* | s))`.
+    Nll,
+}
+
+impl BcObjective {
+    fn is_default(&self) -> bool {
+        *self == BcObjective::Mse
+    }
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
+}
+
+fn is_one(v: &f64) -> bool {
+    *v == 1.0
 }
 
 impl Default for PpoConfig {
@@ -151,6 +198,10 @@ impl PpoConfig {
             clip_obs: 10.0,
             clip_reward: 10.0,
             norm_epsilon: 1e-8,
+            bc_coef: 0.0,
+            bc_anneal_frac: 1.0,
+            bc_objective: BcObjective::Mse,
+            bc_handover: false,
         }
     }
 
@@ -288,6 +339,13 @@ impl PpoConfig {
         positive("clip_obs", self.clip_obs)?;
         positive("clip_reward", self.clip_reward)?;
         positive("norm_epsilon", self.norm_epsilon)?;
+        range("bc_coef", self.bc_coef, 0.0, 1000.0)?;
+        if !(self.bc_anneal_frac > 0.0 && self.bc_anneal_frac <= 1.0) {
+            return Err(ConfigError::new(
+                "bc_anneal_frac",
+                format!("must be in (0, 1], got {}", self.bc_anneal_frac),
+            ));
+        }
         Ok(())
     }
 }

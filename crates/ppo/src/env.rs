@@ -43,6 +43,15 @@ pub trait Env: Send {
     /// Applies `action` (length `act_dim`, already within bounds) and writes the next
     /// observation into `obs` (the terminal observation when the episode ends).
     fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Step;
+    /// The action a teacher gives in the current state (after the last `reset` or
+    /// `step`), written into `out` (length `act_dim`); `false` when the environment has
+    /// no teacher. Must not change what later steps return: the trainer asks only when it
+    /// imitates (`PpoConfig::bc_coef > 0`), and a resumed run replays episodes without
+    /// asking.
+    fn teacher_action(&mut self, out: &mut [f32]) -> bool {
+        let _ = out;
+        false
+    }
 }
 
 impl<E: Env + ?Sized> Env for Box<E> {
@@ -63,6 +72,9 @@ impl<E: Env + ?Sized> Env for Box<E> {
     }
     fn step(&mut self, action: &[f32], obs: &mut [f32]) -> Step {
         (**self).step(action, obs)
+    }
+    fn teacher_action(&mut self, out: &mut [f32]) -> bool {
+        (**self).teacher_action(out)
     }
 }
 

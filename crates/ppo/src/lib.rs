@@ -28,7 +28,7 @@ pub mod trainer;
 pub mod vec_env;
 
 pub use checkpoint::CheckpointMeta;
-pub use config::{Activation, LrSchedule, NetArch, PpoConfig};
+pub use config::{Activation, BcObjective, LrSchedule, NetArch, PpoConfig};
 pub use env::{Env, EnvFactory, Step};
 pub use error::{CheckpointError, ConfigError, PpoError};
 pub use mlp::Mlp;

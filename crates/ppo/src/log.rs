@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use crate::error::PpoError;
 
 /// Columns of `progress.csv`, in order.
-pub const COLUMNS: [&str; 18] = [
+pub const COLUMNS: [&str; 19] = [
     "time/iterations",
     "time/total_timesteps",
     "time/fps",
@@ -26,6 +26,7 @@ pub const COLUMNS: [&str; 18] = [
     "train/n_updates",
     "eval/mean_reward",
     "eval/success_rate",
+    "train/bc_loss",
 ];
 
 /// Appends rows to a CSV file (creates it with the header when missing).
@@ -39,6 +40,18 @@ impl CsvLog {
     pub fn open(path: &Path) -> Result<CsvLog, PpoError> {
         let io = |source| PpoError::Io { path: path.to_path_buf(), source };
         let fresh = std::fs::metadata(path).map(|m| m.len() == 0).unwrap_or(true);
+        if !fresh {
+            // Appending rows under another header would misalign every column.
+            let first = BufReader::new(File::open(path).map_err(io)?).lines().next();
+            let header = first.transpose().map_err(io)?.unwrap_or_default();
+            if header != COLUMNS.join(",") {
+                return Err(PpoError::Env(format!(
+                    "{} has other columns than this version writes ({}); move it away to continue the run",
+                    path.display(),
+                    COLUMNS.join(",")
+                )));
+            }
+        }
         let mut file = OpenOptions::new().create(true).append(true).open(path).map_err(io)?;
         if fresh {
             writeln!(file, "{}", COLUMNS.join(",")).map_err(io)?;

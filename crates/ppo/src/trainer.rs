@@ -10,7 +10,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::checkpoint::{self, CheckpointMeta, TrainingState};
-use crate::config::{LrSchedule, PpoConfig};
+use crate::config::{BcObjective, LrSchedule, PpoConfig};
 use crate::env::{Env, EnvFactory, Step};
 use crate::error::{CheckpointError, PpoError};
 use crate::gae::compute_gae;
@@ -96,10 +96,14 @@ pub struct UpdateLog {
     pub eval_mean_reward: Option<f64>,
     /// `eval/success_rate` when evaluated and the env reports success.
     pub eval_success_rate: Option<f64>,
+    /// `train/bc_loss`: mean squared gap between the policy's mean and the teacher's
+    /// action on the rollout's labelled states (only while imitating).
+    pub bc_loss: Option<f64>,
 }
 
 impl UpdateLog {
-    fn row(&self) -> [Option<f64>; COLUMNS.len()] {
+    /// The values in [`COLUMNS`] order (`progress.csv`'s row).
+    pub fn row(&self) -> [Option<f64>; COLUMNS.len()] {
         [
             Some(self.iteration as f64),
             Some(self.total_timesteps as f64),
@@ -119,6 +123,7 @@ impl UpdateLog {
             Some(self.n_updates as f64),
             self.eval_mean_reward,
             self.eval_success_rate,
+            self.bc_loss,
         ]
     }
 }
@@ -141,6 +146,13 @@ pub(crate) struct LossCoefs {
     pub clip_vf: Option<f32>,
     pub ent_coef: f32,
     pub vf_coef: f32,
+    /// Current weight of the imitation term (0: none).
+    pub bc: f32,
+    /// The imitation term is the teacher action's negative log-likelihood (else the
+    /// squared gap of the mean).
+    pub bc_nll: bool,
+    /// Weight of the surrogate and entropy terms (1 except while handing over).
+    pub ppo_w: f32,
 }
 
 /// Per-minibatch statistics.
@@ -152,6 +164,7 @@ pub(crate) struct MbStats {
     pub loss: f64,
     pub approx_kl: f64,
     pub clip_fraction: f64,
+    pub bc_loss: f64,
 }
 
 /// A minibatch, contiguous.
@@ -163,6 +176,10 @@ pub(crate) struct Minibatch {
     pub old_values: Vec<f32>,
     pub advantages: Vec<f32>,
     pub returns: Vec<f32>,
+    /// Teacher actions (`act_dim` per sample) and their weights (1 labelled, 0 not);
+    /// filled only while imitating.
+    pub teacher: Vec<f32>,
+    pub teacher_w: Vec<f32>,
 }
 
 /// Scratch for gradient computation.
@@ -223,7 +240,7 @@ pub(crate) fn minibatch_gradient(
             if (ratio - 1.0).abs() > c.clip {
                 clipped += 1;
             }
-            let dlogp = -inv_b * dsurr * ratio;
+            let dlogp = -inv_b * dsurr * ratio * c.ppo_w;
             for j in 0..a {
                 let mu = wa.output()[i * a + j];
                 let d = mb.actions[i * a + j] - mu;
@@ -233,12 +250,36 @@ pub(crate) fn minibatch_gradient(
             }
         }
         debug_assert_eq!(out_len, wa.output_grad_mut().len());
+        let mut bc_sum = 0.0f64;
+        if c.bc > 0.0 {
+            // Gradients of bc * mean_i w_i l_i, added to the surrogate's: l = |mu - a*|^2
+            // (mean only), or l = -log N(a*; mu, sigma) (mean and log sigma).
+            for i in 0..b {
+                let w = mb.teacher_w[i];
+                if w == 0.0 {
+                    continue;
+                }
+                for j in 0..a {
+                    let d = wa.output()[i * a + j] - mb.teacher[i * a + j];
+                    let k = c.bc * w * inv_b;
+                    if c.bc_nll {
+                        let iv = if a <= 16 { inv_var[j] } else { (-2.0 * pls[j]).exp() };
+                        bc_sum += (w * (0.5 * d * d * iv + pls[j] + HALF_LN_2PI)) as f64;
+                        wa.output_grad_mut()[i * a + j] += k * d * iv;
+                        gls[j] += k * (1.0 - d * d * iv);
+                    } else {
+                        bc_sum += (w * d * d) as f64;
+                        wa.output_grad_mut()[i * a + j] += k * 2.0 * d;
+                    }
+                }
+            }
+        }
         let entropy: f32 = pls.iter().map(|ls| 0.5 + HALF_LN_2PI + ls).sum();
         for g in gls.iter_mut() {
-            *g -= c.ent_coef;
+            *g -= c.ent_coef * c.ppo_w;
         }
         model.actor.backward(pa, &mb.obs, wa, ga);
-        (-pg_sum / b as f64, -(entropy as f64), kl / b as f64, clipped as f64 / b as f64)
+        (-pg_sum / b as f64, -(entropy as f64), kl / b as f64, clipped as f64 / b as f64, bc_sum / b as f64)
     };
     let critic_task = || {
         model.critic.forward(pc, &mb.obs, b, wc);
@@ -253,15 +294,18 @@ pub(crate) fn minibatch_gradient(
         model.critic.backward(pc, &mb.obs, wc, gc);
         vl / b as f64
     };
-    let ((pg_loss, entropy_loss, approx_kl, clip_fraction), value_loss) =
+    let ((pg_loss, entropy_loss, approx_kl, clip_fraction, bc_loss), value_loss) =
         rayon::join(actor_task, critic_task);
     MbStats {
         pg_loss,
         value_loss,
         entropy_loss,
-        loss: pg_loss + c.ent_coef as f64 * entropy_loss + c.vf_coef as f64 * value_loss,
+        loss: c.ppo_w as f64 * (pg_loss + c.ent_coef as f64 * entropy_loss)
+            + c.vf_coef as f64 * value_loss
+            + c.bc as f64 * bc_loss,
         approx_kl,
         clip_fraction,
+        bc_loss,
     }
 }
 
@@ -276,6 +320,9 @@ struct RolloutBuffer {
     episode_starts: Vec<bool>,
     advantages: Vec<f32>,
     returns: Vec<f32>,
+    /// Teacher actions and whether each sample has one (only while imitating).
+    teacher: Vec<f32>,
+    teacher_w: Vec<f32>,
 }
 
 /// PPO trainer over `cfg.n_envs` parallel environments.
@@ -308,6 +355,7 @@ pub struct Trainer {
     norm_tmp: Vec<f32>,
     steps: Vec<Step>,
     finished: Vec<Option<EpisodeInfo>>,
+    has_label: Vec<bool>,
     clipped_actions: Vec<f32>,
     raw_rewards: Vec<f32>,
     dones: Vec<bool>,
@@ -361,6 +409,8 @@ impl Trainer {
                 episode_starts: vec![false; size],
                 advantages: vec![0.0; size],
                 returns: vec![0.0; size],
+                teacher: vec![0.0; if cfg.bc_coef > 0.0 { size * ad } else { 0 }],
+                teacher_w: vec![0.0; if cfg.bc_coef > 0.0 { size } else { 0 }],
             },
             last_obs: vec![0.0; n * od],
             last_episode_starts: vec![true; n],
@@ -377,6 +427,7 @@ impl Trainer {
             norm_tmp: vec![0.0; n * od],
             steps: vec![Step { reward: 0.0, terminated: false, truncated: false, success: None }; n],
             finished: vec![None; n],
+            has_label: vec![false; n],
             clipped_actions: vec![0.0; n * ad],
             raw_rewards: vec![0.0; n],
             dones: vec![false; n],
@@ -397,6 +448,7 @@ impl Trainer {
             seed,
             cfg,
         };
+        t.venv.set_labels(t.cfg.bc_coef > 0.0);
         // SB3 `_setup_learn`: reset, update obs statistics with the first observations.
         let mut raw = std::mem::take(&mut t.raw_obs);
         t.venv.reset_all(&mut raw);
@@ -555,6 +607,12 @@ impl Trainer {
                 self.buf.values[base + e] = self.roll_critic.output()[e];
             }
             self.buf.obs[base * od..(base + n) * od].copy_from_slice(&self.last_obs);
+            if self.cfg.bc_coef > 0.0 {
+                self.venv.labels(&mut self.buf.teacher[base * ad..(base + n) * ad], &mut self.has_label);
+                for (w, &h) in self.buf.teacher_w[base..base + n].iter_mut().zip(&self.has_label) {
+                    *w = if h { 1.0 } else { 0.0 };
+                }
+            }
             self.buf.episode_starts[base..base + n].copy_from_slice(&self.last_episode_starts);
             self.venv.step(
                 &self.clipped_actions,
@@ -633,6 +691,16 @@ impl Trainer {
         }
     }
 
+    /// Weight of the imitation term now: `bc_coef` falling linearly to 0 at
+    /// `bc_anneal_frac * total_timesteps`.
+    fn current_bc(&self) -> f64 {
+        if self.cfg.bc_coef == 0.0 {
+            return 0.0;
+        }
+        let horizon = (self.cfg.bc_anneal_frac * self.total_timesteps.max(1) as f64).max(1.0);
+        self.cfg.bc_coef * (1.0 - self.num_timesteps as f64 / horizon).max(0.0)
+    }
+
     /// SB3 `train`: `n_epochs` passes of shuffled minibatches.
     fn train_epochs(&mut self, log: &mut UpdateLog) -> Result<(), PpoError> {
         let lr = self.current_lr();
@@ -642,6 +710,13 @@ impl Trainer {
             clip_vf: self.cfg.clip_range_vf.map(|v| v as f32),
             ent_coef: self.cfg.ent_coef as f32,
             vf_coef: self.cfg.vf_coef as f32,
+            bc: self.current_bc() as f32,
+            bc_nll: self.cfg.bc_objective == BcObjective::Nll,
+            ppo_w: if self.cfg.bc_handover && self.cfg.bc_coef > 0.0 {
+                (1.0 - self.current_bc() / self.cfg.bc_coef) as f32
+            } else {
+                1.0
+            },
         };
         let (mut sums, mut count) = (MbStats::default(), 0usize);
         let mut last_loss = 0.0;
@@ -670,6 +745,15 @@ impl Trainer {
                     mb.advantages[k] = self.buf.advantages[i];
                     mb.returns[k] = self.buf.returns[i];
                 }
+                if coefs.bc > 0.0 {
+                    mb.teacher.resize(bsz * ad, 0.0);
+                    mb.teacher_w.resize(bsz, 0.0);
+                    for (k, &i) in self.indices[chunk_start..end].iter().enumerate() {
+                        mb.teacher[k * ad..(k + 1) * ad]
+                            .copy_from_slice(&self.buf.teacher[i * ad..(i + 1) * ad]);
+                        mb.teacher_w[k] = self.buf.teacher_w[i];
+                    }
+                }
                 if self.cfg.normalize_advantage {
                     normalize_advantages(&mut mb.advantages);
                 }
@@ -689,6 +773,7 @@ impl Trainer {
                 sums.entropy_loss += s.entropy_loss;
                 sums.clip_fraction += s.clip_fraction;
                 sums.approx_kl += s.approx_kl;
+                sums.bc_loss += s.bc_loss;
                 count += 1;
                 if let Some(tk) = self.cfg.target_kl {
                     if s.approx_kl > 1.5 * tk {
@@ -712,6 +797,7 @@ impl Trainer {
         log.clip_fraction = sums.clip_fraction / c;
         log.approx_kl = sums.approx_kl / c;
         log.loss = last_loss;
+        log.bc_loss = (coefs.bc > 0.0).then(|| sums.bc_loss / c);
         log.learning_rate = lr;
         log.n_updates = self.n_updates;
         log.explained_variance = explained_variance(&self.buf.values, &self.buf.returns);
@@ -939,6 +1025,8 @@ mod tests {
             old_values: (0..b).map(|_| rng.random_range(-1.0..1.0)).collect(),
             advantages: (0..b).map(|_| rng.random_range(-2.0..2.0)).collect(),
             returns: (0..b).map(|_| rng.random_range(-1.0..1.0)).collect(),
+            teacher: (0..b * 2).map(|_| rng.random_range(-1.0..1.0)).collect(),
+            teacher_w: (0..b).map(|i| if i % 3 == 1 { 0.0 } else { 1.0 }).collect(),
         };
         // Old log-probs: current ones shifted so ratios fall well inside and well outside
         // the clip range (away from the kinks at 1 +- clip).
@@ -952,8 +1040,15 @@ mod tests {
             );
             mb.old_log_prob[i] = lp - [0.0, 0.5, -0.5, 0.05, -0.6, 0.7, 0.02, -0.04][i];
         }
-        for clip_vf in [None, Some(0.3f32)] {
-            let c = LossCoefs { clip: 0.2, clip_vf, ent_coef: 0.05, vf_coef: 0.5 };
+        // The imitation term (bc > 0, some samples unlabelled) is part of the checked loss.
+        let cases = [
+            (None, 0.0, false, 1.0),
+            (Some(0.3f32), 0.0, false, 1.0),
+            (None, 0.7f32, false, 1.0),
+            (None, 0.7, true, 0.4),
+        ];
+        for (clip_vf, bc, bc_nll, ppo_w) in cases {
+            let c = LossCoefs { clip: 0.2, clip_vf, ent_coef: 0.05, vf_coef: 0.5, bc, bc_nll, ppo_w };
             let mut gws = GradWorkspace::new(&model, b);
             let mut grads = vec![0.0; params.len()];
             minibatch_gradient(&model, &params, &mb, c, &mut gws, &mut grads);
@@ -971,7 +1066,10 @@ mod tests {
                 let lm = loss(&p);
                 let fd = (lp - lm) / (2.0 * eps as f64);
                 let g = grads[i] as f64;
-                assert!((fd - g).abs() <= 2e-3 + 2e-2 * g.abs(), "param {i} ({clip_vf:?}): {g} vs fd {fd}");
+                assert!(
+                    (fd - g).abs() <= 2e-3 + 2e-2 * g.abs(),
+                    "param {i} ({clip_vf:?}, bc {bc}): {g} vs fd {fd}"
+                );
             }
         }
     }

@@ -85,15 +85,24 @@ struct Slot {
     terminal_obs: Vec<f32>,
     step: Step,
     finished: Option<EpisodeInfo>,
+    /// The teacher's action in the current state (valid when `has_label`).
+    label: Vec<f32>,
+    has_label: bool,
+    /// Whether to ask the env's teacher after every reset and step.
+    labels_on: bool,
 }
 
 impl Slot {
+    fn relabel(&mut self) {
+        self.has_label = self.labels_on && self.env.teacher_action(&mut self.label);
+    }
     fn reset(&mut self) {
         self.episode_seed = self.rng.next_u64();
         self.episode_actions.clear();
         self.episode_return = 0.0;
         self.episode_len = 0;
         self.env.reset(self.episode_seed, &mut self.obs);
+        self.relabel();
     }
     fn step(&mut self, action: &[f32]) {
         let s = self.env.step(action, &mut self.obs);
@@ -107,6 +116,8 @@ impl Slot {
             self.finished =
                 Some(EpisodeInfo { ret: self.episode_return, len: self.episode_len, success: s.success });
             self.reset();
+        } else {
+            self.relabel();
         }
     }
 }
@@ -183,6 +194,9 @@ impl VecEnv {
                 episode_len: 0,
                 step: Step { reward: 0.0, terminated: false, truncated: false, success: None },
                 finished: None,
+                label: vec![0.0; d.1],
+                has_label: false,
+                labels_on: false,
             });
         }
         let (obs_dim, act_dim, low, high) =
@@ -286,6 +300,26 @@ impl VecEnv {
         }
     }
 
+    /// Asks every env's teacher for its action after each reset and step from now on
+    /// (`on`), or stops asking; the current states are labelled at once.
+    pub fn set_labels(&mut self, on: bool) {
+        for s in &mut self.slots {
+            s.labels_on = on;
+            s.relabel();
+        }
+    }
+
+    /// The teacher's action in each env's current state, row-major into `out`, and
+    /// whether there is one into `has` (false when labels are off or the env has no
+    /// teacher).
+    pub fn labels(&self, out: &mut [f32], has: &mut [bool]) {
+        let a = self.act_dim;
+        for (i, s) in self.slots.iter().enumerate() {
+            out[i * a..(i + 1) * a].copy_from_slice(&s.label);
+            has[i] = s.has_label;
+        }
+    }
+
     /// Snapshot for checkpoints.
     pub fn save_state(&self) -> Vec<EnvSlotState> {
         self.slots
@@ -323,6 +357,7 @@ impl VecEnv {
             s.episode_actions = st.episode_actions.clone();
             s.episode_return = st.episode_return;
             s.episode_len = st.episode_len;
+            s.relabel();
         }
         Ok(())
     }

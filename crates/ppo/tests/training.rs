@@ -194,3 +194,123 @@ fn paper_preset_shapes() {
     assert_eq!(t.model().param_count(), 17_283);
     assert_eq!(t.config().rollout_size(), 2048);
 }
+
+/// A one-input environment whose teacher answers `0.6 x` (x drawn uniformly in [-1, 1]
+/// every step) and whose reward is always 0: only the imitation term can teach it.
+struct Imitate {
+    rng: rand_chacha::ChaCha8Rng,
+    x: f32,
+    t: u32,
+}
+
+impl Imitate {
+    fn new() -> Self {
+        Imitate { rng: rand::SeedableRng::seed_from_u64(0), x: 0.0, t: 0 }
+    }
+    fn draw(&mut self, obs: &mut [f32]) {
+        self.x = rand::Rng::random_range(&mut self.rng, -1.0..1.0);
+        obs[0] = self.x;
+    }
+}
+
+impl Env for Imitate {
+    fn obs_dim(&self) -> usize {
+        1
+    }
+    fn act_dim(&self) -> usize {
+        1
+    }
+    fn action_low(&self) -> Vec<f32> {
+        vec![-1.0]
+    }
+    fn action_high(&self) -> Vec<f32> {
+        vec![1.0]
+    }
+    fn reset(&mut self, seed: u64, obs: &mut [f32]) {
+        self.rng = rand::SeedableRng::seed_from_u64(seed);
+        self.t = 0;
+        self.draw(obs);
+    }
+    fn step(&mut self, _action: &[f32], obs: &mut [f32]) -> trinav_ppo::Step {
+        self.t += 1;
+        self.draw(obs);
+        trinav_ppo::Step { reward: 0.0, terminated: false, truncated: self.t >= 20, success: None }
+    }
+    fn teacher_action(&mut self, out: &mut [f32]) -> bool {
+        out[0] = 0.6 * self.x;
+        true
+    }
+}
+
+fn imitate_factory() -> Box<trinav_ppo::EnvFactory> {
+    Box::new(|_i: usize| Box::new(Imitate::new()) as Box<dyn Env>)
+}
+
+fn mean_action(t: &Trainer, x: f32) -> f32 {
+    let model = t.model();
+    let mut ws = model.actor.workspace(1);
+    let mut norm = [0.0f32];
+    trinav_ppo::normalize::normalize_obs(t.obs_rms(), &[x], 10.0, 1e-8, &mut norm);
+    model.actor.forward(model.split(t.params()).0, &norm, 1, &mut ws);
+    ws.output()[0]
+}
+
+#[test]
+fn imitation_term_pulls_the_mean_to_the_teacher_and_only_while_on() {
+    let cfg = |bc_coef: f64| PpoConfig { bc_coef, ent_coef: 0.0, ..small_cfg() };
+    let total = 40 * 3 * 64;
+    let mut with = Trainer::new(cfg(2.0), imitate_factory(), None, 5).unwrap();
+    let mut without = Trainer::new(cfg(0.0), imitate_factory(), None, 5).unwrap();
+    let mut logs = Vec::new();
+    for _ in 0..40 {
+        logs.push(with.update(total).unwrap());
+        without.update(total).unwrap();
+    }
+    for x in [-0.8f32, -0.3, 0.0, 0.4, 0.9] {
+        let a = mean_action(&with, x);
+        assert!((a - 0.6 * x).abs() < 0.1, "imitating: mean {a} at x = {x}, teacher {}", 0.6 * x);
+    }
+    // Reward 0 gives plain PPO nothing to learn from: its mean stays near the
+    // initialisation's (the 0.01-gain head) instead of following the teacher.
+    let slope = mean_action(&without, 0.9) - mean_action(&without, -0.9);
+    assert!(slope.abs() < 0.3, "without the term the mean moved by {slope}");
+    assert!(logs[0].bc_loss.unwrap() > 4.0 * logs[38].bc_loss.unwrap(), "bc loss did not fall");
+    // The weight falls linearly to 0 at the end of the run, like the learning rate: the
+    // last update (after the final rollout) runs without it.
+    assert!(logs[..39].iter().all(|l| l.bc_loss.is_some()) && logs[39].bc_loss.is_none());
+}
+
+#[test]
+fn imitation_anneals_to_plain_ppo_and_resumes_bit_identically() {
+    let cfg = PpoConfig { bc_coef: 1.0, bc_anneal_frac: 0.5, ..small_cfg() };
+    let total = 6 * 3 * 64;
+    let mut straight = Trainer::new(cfg.clone(), imitate_factory(), None, 3).unwrap();
+    let logs: Vec<_> = (0..6).map(|_| straight.update(total).unwrap()).collect();
+    // Imitation runs for the first half of the steps, then stops.
+    assert!(logs[..2].iter().all(|l| l.bc_loss.is_some()), "{logs:?}");
+    assert!(logs[3..].iter().all(|l| l.bc_loss.is_none()), "{logs:?}");
+    let dir = tmp_dir("resume-bc");
+    let mut first = Trainer::new(cfg, imitate_factory(), None, 3).unwrap();
+    for _ in 0..2 {
+        first.update(total).unwrap();
+    }
+    first.save_checkpoint(&dir.join("ck"), &serde_json::Value::Null).unwrap();
+    drop(first);
+    let (mut resumed, _) = Trainer::resume(&dir.join("ck"), imitate_factory(), None).unwrap();
+    for _ in 2..6 {
+        resumed.update(total).unwrap();
+    }
+    assert!(straight.params() == resumed.params(), "weights differ after resume");
+}
+
+#[test]
+fn imitation_config_is_validated_by_name() {
+    let e = PpoConfig { bc_coef: -1.0, ..PpoConfig::paper() }.validate().unwrap_err();
+    assert_eq!(e.field, "bc_coef");
+    let e = PpoConfig { bc_anneal_frac: 0.0, ..PpoConfig::paper() }.validate().unwrap_err();
+    assert_eq!(e.field, "bc_anneal_frac");
+    // Off by default, and absent from a plain config's TOML (old checkpoints stay the same).
+    assert!(!PpoConfig::paper().to_toml_string().contains("bc_"));
+    let on = PpoConfig::from_toml_str("bc_coef = 0.5\nbc_anneal_frac = 0.25").unwrap();
+    assert_eq!((on.bc_coef, on.bc_anneal_frac), (0.5, 0.25));
+}

@@ -220,6 +220,22 @@ impl World {
         self.bodies[i].shape(self.t)
     }
 
+    /// Shape of obstacle `i` at time `t` (s), whatever the world's current time.
+    #[inline]
+    pub fn shape_at(&self, i: usize, t: f64) -> Shape {
+        self.bodies[i].shape(t)
+    }
+
+    /// Number of obstacles.
+    pub fn len(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// Whether the world has no obstacles.
+    pub fn is_empty(&self) -> bool {
+        self.bodies.is_empty()
+    }
+
     /// Appends every obstacle's shape at the current time.
     pub fn shapes(&self, out: &mut Vec<Shape>) {
         out.extend(self.bodies.iter().map(|b| b.shape(self.t)));

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Experiment: PPO with an imitation term (DAgger labels from the oracle planner, on the
+# states the policy itself visits), annealed to plain PPO fine-tuning. For each variant
+# PRESET:TEACHER:PPO (TEACHER = oracle: knows every obstacle; seen: knows only the
+# obstacles its beams have returned this episode), trains with
+# configs/exp/PRESET-teacher-TEACHER.toml (the preset's environment plus the teacher) and
+# configs/exp/ppo-PPO.toml (the imitation settings: `imitate` = MSE term, weight 1 falling
+# to 0 at half the run; `handover` = likelihood term handing the actor over from pure
+# imitation to pure PPO over the first half), 1M steps, checkpoints every 100k, then flies the best
+# checkpoint (training-time evaluation), the first checkpoint at or after 500k (imitation just ended)
+# and the last one on the paper suite's validation layouts (1000-1047 x 4 targets, the six
+# congested cells; disjoint from the test layouts 0-95 and from the training layouts,
+# offset by 2^32), beside the shipped policy. Prints each candidate's mean validation
+# success.
+#
+# usage: scripts/exp-imitation.sh OUT_DIR "SEEDS" VARIANT... (e.g. runs/exp-imitation "1 2 3 4"
+#        paper-standard:oracle:imitate paper-nomap:seen:handover). TRINAV (default target/release/trinav)
+#        names the binary; JOBS (default 2) the trainings run side by side.
+set -euo pipefail
+out=$1
+read -r -a seeds <<< "$2"
+shift 2
+bin=${TRINAV:-target/release/trinav}
+jobs=${JOBS:-2}
+mkdir -p "$out"
+for v in "$@"; do
+  IFS=: read -r p k c <<< "$v"
+  for s in "${seeds[@]}"; do
+    run="$out/$p-$k-$c-s$s"
+    if [ ! -f "$run/checkpoints/last/model.json" ]; then
+      RAYON_NUM_THREADS=1 "$bin" train --preset "$p" --env-config "configs/exp/$p-teacher-$k.toml" \
+        --config "configs/exp/ppo-$c.toml" --seed "$s" --steps 1000000 --checkpoint-freq 100000 \
+        --out "$run" --no-progress > "$run.log" 2>&1 &
+    fi
+    while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do sleep 1; done
+  done
+done
+wait
+for v in "$@"; do
+  IFS=: read -r p k c <<< "$v"
+  case $p in paper-*) methods=ppo-${p#paper-} ;; trinav-*) methods=ppo-${p#trinav-} ;; esac
+  for s in "${seeds[@]}"; do
+    ck="$out/$p-$k-$c-s$s/checkpoints"
+    # The first periodic checkpoint at or after 500k steps (checkpoints fall on whole updates).
+    mid=$(ls "$ck" | sed -n 's/^step-//p' | sort -n | awk '$1 >= 500000 { print "step-" $1; exit }')
+    for name in best "$mid" last; do methods+=",policy:$ck/$name"; done
+  done
+  "$bin" eval --suite paper --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
+    --methods "$methods" --out "$out/validation-$p-$k-$c" --quiet > /dev/null
+  echo "$p, teacher $k, $c: mean validation success on the paper suite"
+  awk -F, 'NR > 1 { s[$1] += $6; n[$1]++ } END { for (m in s) printf "%.4f %s\n", s[m] / n[m], m }' \
+    "$out/validation-$p-$k-$c/summary.csv" | sort -k1,1nr | tee "$out/validation-$p-$k-$c/ranking.txt"
+done
