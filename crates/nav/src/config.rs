@@ -155,6 +155,19 @@ pub struct NavEnvConfig {
     /// environment's dynamics, observations and rewards are the same with or without it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub teacher: Option<crate::teacher::TeacherConfig>,
+    /// Also give the policy the normalised ranges of this many steps before t-1
+    /// (t-2 ... t-1-k), after every other input except the previous command (beyond the
+    /// paper; range [0, 8], default 0).
+    #[serde(skip_serializing_if = "is_zero_usize")]
+    pub range_history: usize,
+    /// Also give the policy the last applied yaw-rate command / r_max, the last input
+    /// (beyond the paper; default false).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub previous_command: bool,
+}
+
+fn is_zero_usize(v: &usize) -> bool {
+    *v == 0
 }
 
 impl Default for NavEnvConfig {
@@ -172,6 +185,8 @@ impl Default for NavEnvConfig {
             signed_bearing: false,
             map_with_ranges: false,
             teacher: None,
+            range_history: 0,
+            previous_command: false,
         }
     }
 }
@@ -188,6 +203,12 @@ impl NavEnvConfig {
         self.randomization.validate()?;
         if let Some(t) = &self.teacher {
             t.validate()?;
+        }
+        if self.range_history > 8 {
+            return Err(ConfigError::new(
+                "range_history",
+                format!("{} is outside the allowed range [0, 8]", self.range_history),
+            ));
         }
         if let WorldDistribution::Suite { cells, .. } = &self.world {
             if cells.is_empty() {

@@ -42,7 +42,9 @@ impl NavEnv {
         // F(t) is weighted by c3; with c3 = 0 its grid pass is skipped.
         .with_grid_stats(cfg.reward.c3 != 0.0)
         .with_signed_bearing(cfg.signed_bearing)
-        .with_ranges_after_map(cfg.map_with_ranges);
+        .with_ranges_after_map(cfg.map_with_ranges)
+        .with_range_history(cfg.range_history)
+        .with_previous_command(cfg.previous_command, crate::learned::PREVIOUS_COMMAND_SCALE);
         let teacher = cfg.teacher.as_ref().map(Teacher::new).transpose()?;
         Ok(Self {
             teacher,
@@ -200,6 +202,7 @@ impl Env for NavEnv {
             }
         }
         let report = sim.step(r).expect("a clipped finite action is always accepted");
+        self.observer.set_last_command(r.clamp(self.r_min, self.r_max));
         if let Some(t) = &mut self.teacher {
             t.after_step(r.clamp(self.r_min, self.r_max), sim);
         }

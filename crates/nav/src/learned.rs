@@ -21,6 +21,10 @@ pub enum LearnedError {
     Grid(String),
 }
 
+/// The previous-command input is the command divided by this (rad/s): the default
+/// vehicle's bound, fixed so that training and flight scale it alike.
+pub const PREVIOUS_COMMAND_SCALE: f64 = 1.0;
+
 /// Default workspace diagonal (m) when the caller does not set one: the paper's 20 x 20 m
 /// training world.
 pub const DEFAULT_WORKSPACE_DIAGONAL: f64 = 28.284_271_247_461_9;
@@ -67,7 +71,9 @@ impl LearnedPlanner {
             .map_err(|e| LearnedError::Grid(e.to_string()))?
             .with_grid_stats(false)
             .with_signed_bearing(meta.signed_bearing)
-            .with_ranges_after_map(meta.map_with_ranges);
+            .with_ranges_after_map(meta.map_with_ranges)
+            .with_range_history(meta.range_history)
+            .with_previous_command(meta.previous_command, PREVIOUS_COMMAND_SCALE);
         if observer.obs_len() != meta.obs_len || policy.obs_dim() != meta.obs_len {
             return Err(MetaError::Mismatch {
                 field: "obs_len".into(),
@@ -136,6 +142,8 @@ impl Planner for LearnedPlanner {
             self.observer.observe(input.pose, input.ranges, input.target, &mut self.obs);
         }
         self.policy.act(&self.obs, &mut self.act);
-        self.act[0] as f64
+        let r = self.act[0] as f64;
+        self.observer.set_last_command(r.clamp(input.r_min, input.r_max));
+        r
     }
 }

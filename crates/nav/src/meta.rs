@@ -41,6 +41,17 @@ pub struct EnvMeta {
     /// checkpoints: false).
     #[serde(default)]
     pub map_with_ranges: bool,
+    /// Steps of range history before t-1 in the state (absent in older checkpoints: 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub range_history: usize,
+    /// The last command / r_max is the state's last input (absent in older checkpoints:
+    /// false).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub previous_command: bool,
+}
+
+fn is_zero(v: &usize) -> bool {
+    *v == 0
 }
 
 /// A checkpoint that does not fit the environment.
@@ -82,6 +93,8 @@ impl EnvMeta {
             obs_len,
             signed_bearing: cfg.signed_bearing,
             map_with_ranges: cfg.use_map && cfg.map_with_ranges,
+            range_history: cfg.range_history,
+            previous_command: cfg.previous_command,
         }
     }
 

@@ -40,6 +40,14 @@ pub struct Observer {
     signed_bearing: bool,
     /// With the map, the ranges at t and t-1 follow the map state.
     map_ranges: bool,
+    /// Ranges of this many steps before t-1 (newest first) appended to the state.
+    history: usize,
+    /// `history` past range rows, newest first.
+    ranges_past: std::collections::VecDeque<Vec<RangeReading>>,
+    /// The last applied command, scaled by `command_scale`, appended to the state.
+    previous_command: bool,
+    last_command: f64,
+    command_scale: f64,
 }
 
 impl Observer {
@@ -68,6 +76,11 @@ impl Observer {
             grid_stats: true,
             signed_bearing: false,
             map_ranges: false,
+            history: 0,
+            ranges_past: std::collections::VecDeque::new(),
+            previous_command: false,
+            last_command: 0.0,
+            command_scale: 1.0,
         })
     }
 
@@ -83,6 +96,46 @@ impl Observer {
     pub fn with_ranges_after_map(mut self, on: bool) -> Self {
         self.map_ranges = on && self.grid.is_some();
         self
+    }
+
+    /// Append the ranges of the `k` steps before t-1 (t-2 ... t-1-k, normalised like the
+    /// others, "no return" = 1) to the state (beyond SPEC 8; default 0). At the start of
+    /// an episode the missing past repeats the first reading.
+    pub fn with_range_history(mut self, k: usize) -> Self {
+        self.history = k;
+        self
+    }
+
+    /// Append the last applied yaw-rate command divided by `scale` (rad/s, > 0: the
+    /// vehicle's bound, so the input lies in [-1, 1]) to the state, after everything else
+    /// (beyond SPEC 8; default off). The caller reports each command with
+    /// [`Observer::set_last_command`]; it is 0 at the start of an episode.
+    pub fn with_previous_command(mut self, on: bool, scale: f64) -> Self {
+        self.previous_command = on;
+        self.command_scale = scale;
+        self
+    }
+
+    /// Records the command applied after the last observation (for the next state).
+    pub fn set_last_command(&mut self, r: f64) {
+        self.last_command = r;
+    }
+
+    /// Writes the history and previous-command inputs into `out` (their slot at the end).
+    fn write_extras(&self, out: &mut [f32]) {
+        let n = self.beams.len();
+        for (k, row) in self.ranges_past.iter().enumerate() {
+            for (o, r) in out[k * n..(k + 1) * n].iter_mut().zip(row) {
+                *o = crate::state::normalised_range(*r, self.max_range);
+            }
+        }
+        if self.previous_command {
+            out[self.history * n] = (self.last_command / self.command_scale) as f32;
+        }
+    }
+
+    fn extras_len(&self) -> usize {
+        self.history * self.beams.len() + usize::from(self.previous_command)
     }
 
     /// (l, Psi as the state shows it, |e| / pi for the reward).
@@ -103,6 +156,7 @@ impl Observer {
         let features = self.grid.as_ref().map(|g| g.config().feature_len()).unwrap_or(0);
         obs_len(self.grid.is_some(), features, self.beams.len())
             + if self.map_ranges { 2 * self.beams.len() } else { 0 }
+            + self.extras_len()
     }
 
     /// Whether the state includes the grid map.
@@ -134,6 +188,9 @@ impl Observer {
         self.l_prev = l;
         self.psi_prev = psi_state;
         self.ranges_prev.copy_from_slice(ranges);
+        self.ranges_past.clear();
+        self.ranges_past.extend((0..self.history).map(|_| ranges.to_vec()));
+        self.last_command = 0.0;
         self.observe(pose, ranges, target, out).grid
     }
 
@@ -187,6 +244,15 @@ impl Observer {
                 GridTerm::NEUTRAL
             }
         };
+        let base = out.len() - self.extras_len();
+        self.write_extras(&mut out[base..]);
+        if self.history > 0 {
+            // t-1 becomes t-2 for the next state.
+            let mut oldest = self.ranges_past.pop_back().unwrap_or_default();
+            oldest.clear();
+            oldest.extend_from_slice(&self.ranges_prev);
+            self.ranges_past.push_front(oldest);
+        }
         self.l_prev = l;
         self.psi_prev = psi_state;
         self.ranges_prev.copy_from_slice(ranges);

@@ -7,6 +7,17 @@
 //! | `paper-nomap` | no | no | no | 10 |
 //! | `paper-nomap-sshape` | no | yes | yes | 10 |
 //! | `trinav-avoid` | yes (4 x 4 m) | no | no | 74 |
+//! | `paper-standard-dagger` | yes (2 x 2 m) | no | no | 68 |
+//! | `paper-enhanced-dagger` | yes (2 x 2 m) | no | yes | 68 |
+//! | `trinav` | yes (4 x 4 m) | no | no | 74 |
+//!
+//! The `-dagger` presets are the paper's standard and enhanced variants (same actor, same
+//! inputs, same environment) trained with an imitation term: PPO whose actor loss also
+//! pulls the policy's mean towards the oracle planner's command in every state the policy
+//! visits (DAgger labels), with a weight falling from 1 to 0 over the first half of the
+//! run, the second half being plain PPO fine-tuning. `trinav` (`ppo-trinav`) is
+//! `trinav-avoid`'s state trained the same way. Measured in docs/training.md
+//! ("Imitating the oracle").
 //!
 //! Beyond the paper: `trinav-avoid` (a map policy that avoids an obstacle just before the
 //! target) and `trinav-lab` (the paper's lab room, for real flights; docs/flight.md).
@@ -37,6 +48,7 @@
 
 use crate::config::{NavEnvConfig, WorldDistribution};
 use crate::reward::RewardConfig;
+use crate::teacher::TeacherConfig;
 use trinav_grid::GridConfig;
 use trinav_planners::SShapeConfig;
 use trinav_ppo::PpoConfig;
@@ -66,8 +78,24 @@ pub struct Preset {
 
 /// Names of all presets: the paper's four variants, then `trinav-avoid` and `trinav-lab`
 /// (beyond the paper).
-pub const PRESET_NAMES: [&str; 6] =
-    ["paper-standard", "paper-enhanced", "paper-nomap", "paper-nomap-sshape", "trinav-avoid", "trinav-lab"];
+pub const PRESET_NAMES: [&str; 9] = [
+    "paper-standard",
+    "paper-enhanced",
+    "paper-nomap",
+    "paper-nomap-sshape",
+    "trinav-avoid",
+    "trinav-lab",
+    "paper-standard-dagger",
+    "paper-enhanced-dagger",
+    "trinav",
+];
+
+/// PPO with the imitation term of the `-dagger` presets and `trinav`: the paper's
+/// settings, imitation weight 1 on the squared gap of the mean, falling linearly to 0 at
+/// half the run.
+pub fn imitation_ppo() -> PpoConfig {
+    PpoConfig { bc_coef: 1.0, bc_anneal_frac: 0.5, ..PpoConfig::paper() }
+}
 
 /// Width of `trinav-avoid`'s target mark (cells): 0.125 m at 32 cells/m, cut at 0.375 m.
 pub const AVOID_TARGET_SIGMA_CELLS: f64 = 4.0;
@@ -107,11 +135,18 @@ pub fn preset(name: &str) -> Option<Preset> {
         "paper-nomap-sshape" => ("PPO-NoMap-WithSshape", false, sshape, sshape),
         "trinav-avoid" => ("PPO-Avoid (beyond the paper)", true, None, None),
         "trinav-lab" => ("PPO-Lab (beyond the paper)", true, None, None),
+        "paper-standard-dagger" => ("PPO-WithMap-NoSshape, DAgger-PPO", true, None, None),
+        "paper-enhanced-dagger" => ("PPO-WithMap-WithSshape, DAgger-PPO", true, None, sshape),
+        "trinav" => ("PPO-TriNav (beyond the paper)", true, None, None),
         _ => return None,
     };
     let name = PRESET_NAMES.iter().find(|n| **n == name).copied()?;
     let mut env = NavEnvConfig { use_map, sshape: s_train, grid, ..base };
-    if name == "trinav-avoid" {
+    let imitates = name.ends_with("-dagger") || name == "trinav";
+    if imitates {
+        env.teacher = Some(TeacherConfig::default());
+    }
+    if name == "trinav-avoid" || name == "trinav" {
         // The paper-standard environment on a 4 x 4 m grid with the four changes that let a map policy avoid
         // an obstacle just before the target (docs/training.md, "Why the learned policies
         // hit the single obstacle"): a narrow target mark (the min rule no longer erases
@@ -141,7 +176,7 @@ pub fn preset(name: &str) -> Option<Preset> {
         name,
         method,
         env,
-        ppo: PpoConfig::paper(),
+        ppo: if imitates { imitation_ppo() } else { PpoConfig::paper() },
         execution_sshape: s_exec,
         long_steps: LONG_STEPS,
         seed: 1,
@@ -183,6 +218,20 @@ mod tests {
         avoid.signed_bearing = false;
         avoid.map_with_ranges = false;
         assert_eq!(avoid, std.env);
+        // The -dagger presets are their paper variant plus the teacher and the imitation
+        // term; trinav is trinav-avoid plus the same.
+        for (dagger, paper) in [
+            ("paper-standard-dagger", "paper-standard"),
+            ("paper-enhanced-dagger", "paper-enhanced"),
+            ("trinav", "trinav-avoid"),
+        ] {
+            let (d, p) = (preset(dagger).unwrap(), preset(paper).unwrap());
+            let mut env = d.env.clone();
+            assert_eq!(env.teacher.take(), Some(TeacherConfig::default()), "{dagger}");
+            assert_eq!(env, p.env, "{dagger}");
+            assert_eq!(d.ppo, imitation_ppo());
+            assert_eq!(d.execution_sshape, p.execution_sshape);
+        }
     }
 
     /// `trinav train --print-env` writes the preset's environment as TOML; reading it back

@@ -385,3 +385,36 @@ fn the_seen_teacher_ignores_what_no_beam_returned() {
     assert_eq!(seen, label(&empty, TeacherKnowledge::Oracle).0);
     assert_ne!(label(&blocked, TeacherKnowledge::Oracle).0, seen);
 }
+
+/// Range history and the previous command: 74 + 2 x 3 + 1 = 81 inputs, the training env
+/// and the learned planner build the same state, the history rows are the earlier steps'
+/// t rows, and the last input is the applied command (clipped to the bounds).
+#[test]
+fn learned_planner_follows_the_checkpoints_range_history_and_previous_command() {
+    let cfg = NavEnvConfig {
+        map_with_ranges: true,
+        range_history: 2,
+        previous_command: true,
+        ..NavEnvConfig::default()
+    };
+    assert_eq!(NavEnv::new(cfg.clone()).unwrap().obs_dim(), 81);
+    let obs = parity(cfg.clone(), "same-obs-history");
+    assert!(obs.len() > 3);
+    for w in obs.windows(3) {
+        // t-2 (74..77) is t (68..71) two states earlier, t-3 (77..80) is t-2 one earlier.
+        assert_eq!(w[2][74..77], w[0][68..71]);
+        assert_eq!(w[2][77..80], w[1][74..77]);
+    }
+    // The first state repeats the first reading in every history row, with command 0.
+    assert_eq!(obs[0][74..77], obs[0][68..71]);
+    assert_eq!(obs[0][80], 0.0);
+    let mut env = NavEnv::new(cfg).unwrap();
+    let mut o = vec![0.0; 81];
+    env.reset(1, &mut o);
+    env.step(&[0.4], &mut o);
+    assert_eq!(o[80], 0.4);
+    env.step(&[-3.0], &mut o);
+    assert_eq!(o[80], -1.0, "the applied command is the clipped one");
+    let bad = NavEnvConfig { range_history: 9, ..NavEnvConfig::default() };
+    assert_eq!(bad.validate().unwrap_err().field, "range_history");
+}
