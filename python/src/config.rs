@@ -11,9 +11,10 @@ use trinav_nav::WorldDistribution;
 use trinav_ppo::PpoConfig;
 use trinav_sim::{Level, Suite, SuiteSize};
 
-/// Suite generators by name (`trinav_sim::Suite`): `paper`, fitted to the paper's path
-/// lengths and clearances, and `dense`, the rules before that fit.
-pub const SUITES: [&str; 2] = ["paper", "dense"];
+/// Suite generators by name (`trinav_sim::Suite::ALL`): `paper`, fitted to the paper's path
+/// lengths and clearances, `dense`, the rules before that fit, and the world families
+/// (docs/families.md).
+pub const SUITES: [&str; 7] = ["paper", "dense", "forest", "walls", "arena", "traffic", "mixed"];
 
 /// A suite by name; other names are refused with the known ones.
 pub fn check_suite(suite: &str) -> PyResult<Suite> {

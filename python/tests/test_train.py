@@ -64,11 +64,11 @@ def test_callback_errors_propagate_and_resume_checks_the_environment(tmp_path):
 
 def test_the_suite_decides_the_training_worlds():
     # A preset's suite worlds follow the suite given; `dense` is the CLI preset's own.
-    assert trinav.SUITES == ("paper", "dense")
+    assert trinav.SUITES == ("paper", "dense", "forest", "walls", "arena", "traffic", "mixed")
     assert trinav.preset_config("paper-nomap")["env"]["world"]["suite"] == "paper"
     assert trinav.preset_config("paper-nomap", suite="dense")["env"]["world"]["suite"] == "dense"
     a = trinav.train("paper-nomap", seed=1, steps=2048, eval_freq=0, suite="paper")
     b = trinav.train("paper-nomap", seed=1, steps=2048, eval_freq=0, suite="dense")
     assert a["updates"][0]["train/loss"] != b["updates"][0]["train/loss"]
-    with pytest.raises(ValueError, match="unknown suite `sparse`; known suites: paper, dense"):
+    with pytest.raises(ValueError, match="unknown suite `sparse`; known suites: paper, dense, forest, walls, arena, traffic, mixed"):
         trinav.preset_config("paper-nomap", suite="sparse")

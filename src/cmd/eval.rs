@@ -23,8 +23,9 @@ pub struct Args {
         default_value = "ppo-nomap,ppo-nomap-sshape,ppo-standard,ppo-enhanced,mpc,dwa,apf,oracle"
     )]
     pub methods: Vec<String>,
-    /// Suite: paper (fitted to the paper's path lengths and clearances) or dense (the
-    /// earlier rules, obstacles over the whole ring).
+    /// Suite: paper (fitted to the paper's path lengths and clearances), dense (the
+    /// earlier rules, obstacles over the whole ring), or a world family: forest, walls,
+    /// arena, traffic, mixed (docs/families.md).
     #[arg(long, default_value = "paper", conflicts_with = "scenarios")]
     pub suite: Suite,
     /// World sizes (m), comma-separated: 5, 20.

@@ -39,8 +39,8 @@ pub struct Args {
     /// Training steps per ablation variant (default: 55,296 quick, the preset's long budget full).
     #[arg(long)]
     pub train_steps: Option<u64>,
-    /// Suite of every stage: paper (fitted to the paper's path lengths and clearances) or
-    /// dense (the earlier rules).
+    /// Suite of every stage: paper (fitted to the paper's path lengths and clearances),
+    /// dense (the earlier rules), or a world family (docs/families.md).
     #[arg(long, default_value = "paper")]
     pub suite: trinav_sim::Suite,
     /// Skip the second environment table on the dense suite.

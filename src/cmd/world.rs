@@ -10,7 +10,8 @@ pub struct WorldArgs {
     /// Scenario TOML file (validated; errors name the field).
     #[arg(long, visible_alias = "from", conflicts_with_all = ["suite", "training"])]
     pub scenario: Option<PathBuf>,
-    /// Use a generated suite cell: paper (fitted to the paper's tables) or dense.
+    /// Use a generated suite cell: paper (fitted to the paper's tables), dense, or a world
+    /// family: forest, walls, arena, traffic, mixed (docs/families.md).
     #[arg(long, conflicts_with = "training")]
     pub suite: Option<Suite>,
     /// Use the paper's training world (20 x 20 m, 16 static cylinders).
@@ -34,7 +35,10 @@ impl WorldArgs {
         } else if let Some(suite) = self.suite {
             Ok(suite.cell(self.size, self.level, seed))
         } else {
-            anyhow::bail!("choose a world: --scenario FILE, --suite paper|dense (with --size, --level, --seed), or --training")
+            anyhow::bail!(
+                "choose a world: --scenario FILE, --suite NAME (one of {}; with --size, --level, --seed), or --training",
+                Suite::names()
+            )
         }
     }
 }

@@ -121,7 +121,10 @@ impl Space {
             !self.values.is_empty() && self.values.values().all(|v| !v.is_empty()),
             "values: the parameter space is empty (list at least one value for at least one field)"
         );
-        let base = serde_json::to_value(self.base.rules(self.suite_size()?))?;
+        let rules = self.base.rules(self.suite_size()?).with_context(|| {
+            format!("base: `{}` is a world family; calibrate fits the placement rules of paper or dense", self.base)
+        })?;
+        let base = serde_json::to_value(rules)?;
         let Value::Object(base) = base else { anyhow::bail!("suite rules are not a table") };
         for k in self.values.keys() {
             anyhow::ensure!(

@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::Path;
-use trinav_sim::{SuiteRules, SuiteSize};
+use trinav_sim::{SuiteDescription, SuiteSize};
 
 /// File name of the manifest inside an output directory.
 pub const MANIFEST_FILE: &str = "manifest.json";
@@ -45,8 +45,9 @@ pub struct Manifest {
     /// Command latency replacing every scenario's (s); `None`: each scenario's own.
     #[serde(default)]
     pub command_latency_s: Option<f64>,
-    /// Suite -> size -> rules, for the suites the instances use.
-    pub suites: BTreeMap<String, BTreeMap<String, SuiteRules>>,
+    /// Suite -> size -> what generates its cells (placement rules, or a family's
+    /// parameters and generator revision), for the suites the instances use.
+    pub suites: BTreeMap<String, BTreeMap<String, SuiteDescription>>,
     /// Scenario file (as given) -> SHA-256 of its bytes.
     pub scenario_files: BTreeMap<String, String>,
     /// Method -> what decides its behaviour ([`PlannerFactory::sources`]).
@@ -56,7 +57,7 @@ pub struct Manifest {
 impl Manifest {
     /// The manifest of `spec` with methods resolved by `factory`.
     pub fn of(spec: &EvalSpec, factory: &dyn PlannerFactory) -> Result<Self> {
-        let mut suites: BTreeMap<String, BTreeMap<String, SuiteRules>> = BTreeMap::new();
+        let mut suites: BTreeMap<String, BTreeMap<String, SuiteDescription>> = BTreeMap::new();
         for inst in &spec.instances {
             if let World::Suite { suite, size, .. } = &inst.world {
                 let sz = match size {
@@ -64,7 +65,7 @@ impl Manifest {
                     20 => SuiteSize::S20,
                     s => anyhow::bail!("unknown suite size {s}; expected 5 or 20"),
                 };
-                suites.entry(suite.to_string()).or_default().insert(size.to_string(), suite.rules(sz));
+                suites.entry(suite.to_string()).or_default().insert(size.to_string(), suite.description(sz));
             }
         }
         let mut scenario_files = BTreeMap::new();
@@ -104,7 +105,7 @@ impl Manifest {
         for (k, v) in &self.suites {
             let e = m.suites.entry(k.clone()).or_default();
             for (size, r) in v {
-                e.entry(size.clone()).or_insert(*r);
+                e.entry(size.clone()).or_insert_with(|| r.clone());
             }
         }
         for (k, v) in &self.scenario_files {

@@ -128,22 +128,27 @@ impl Instance {
         }
     }
 
-    /// Sort key: suite instances first (size, level, layout, target), then files.
+    /// Sort key: suite instances first (suite, size, level, layout, target), then files.
     fn order_key(&self) -> (u8, u32, usize, u64, &str, u32, usize) {
         match &self.world {
             World::Suite { suite, size, level, layout_seed } => {
                 (suite_code(*suite) as u8, *size, level_rank(*level), *layout_seed, "", 0, self.target)
             }
-            World::File { scenario, repeat } => (2, 0, 0, 0, scenario.as_str(), *repeat, self.target),
+            World::File { scenario, repeat } => (u8::MAX, 0, 0, 0, scenario.as_str(), *repeat, self.target),
         }
     }
 }
 
-/// Stable code of a suite in seeds and sort keys.
+/// Stable code of a suite in seeds and sort keys (never reuse one: it decides seeds).
 fn suite_code(s: Suite) -> u64 {
     match s {
         Suite::Dense => 0,
         Suite::Paper => 1,
+        Suite::Forest => 2,
+        Suite::Walls => 3,
+        Suite::Arena => 4,
+        Suite::Traffic => 5,
+        Suite::Mixed => 6,
     }
 }
 

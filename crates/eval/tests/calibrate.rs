@@ -18,7 +18,7 @@ fn space(text: &str) -> anyhow::Result<Space> {
 fn the_shipped_paper_rules_are_a_candidate_of_the_committed_fit() {
     for (file, size) in [("paper-5.toml", SuiteSize::S5), ("paper-20.toml", SuiteSize::S20)] {
         let s = Space::load(&repo().join("configs/calibrate").join(file)).unwrap();
-        let want = Suite::Paper.rules(size);
+        let want = Suite::Paper.rules(size).unwrap();
         assert!(
             s.candidates().unwrap().iter().any(|c| c.rules == want),
             "{file} does not contain SuiteRules::paper({size:?}) = {want:?}"

@@ -10,10 +10,12 @@
 pub mod bench;
 pub mod dynamics;
 pub mod episode;
+pub mod family;
 pub mod kinematic;
 pub mod lab;
 pub mod obstacle;
 pub mod quadrotor;
+pub mod reach;
 pub mod scenario;
 pub mod sensor;
 pub mod sim;
@@ -34,7 +36,8 @@ pub use quadrotor::{Quadrotor, QuadrotorConfig};
 pub use scenario::{EpisodeConfig, Scenario, ScenarioError, StartPose, Target, VehicleConfig, WindConfig};
 pub use sensor::{RangeSensor, SensorConfig};
 pub use sim::{make_dynamics, Sim, SimError, SimOptions, StepReport, Termination};
-pub use suite::{training_world, Level, Suite, SuiteRules, SuiteSize};
+pub use family::FamilyRules;
+pub use suite::{training_world, Level, Suite, SuiteDescription, SuiteRules, SuiteSize};
 pub use trace::{
     read_trace, write_trace, Trace, TraceError, TraceHeader, TraceLine, TraceOutcome, TraceWriter,
 };

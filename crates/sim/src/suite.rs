@@ -13,6 +13,9 @@
 //! fitted to the paper's published path lengths and clearances, and `dense`.
 
 use crate::{
+    family::{
+        cell_rng, ArenaRules, FamilyRules, ForestRules, MixedRules, TrafficRules, WallsRules, GENERATOR_REVISION,
+    },
     obstacle::{ObstacleSpec, DEFAULT_CYLINDER_RADIUS, DEFAULT_OBSTACLE_SPEED},
     scenario::{Scenario, StartPose, Target, DEFAULT_CAPTURE_RADIUS},
     workspace::Workspace,
@@ -105,6 +108,11 @@ impl Level {
     fn code(&self) -> u64 {
         *self as u64
     }
+
+    /// Position in [`Level::ALL`] (0 for none to 3 for high): the index of per-level counts.
+    pub fn index(&self) -> usize {
+        *self as usize
+    }
 }
 
 impl std::fmt::Display for Level {
@@ -131,11 +139,14 @@ impl std::str::FromStr for Level {
     }
 }
 
-/// A family of suite rules: which generator a suite cell comes from.
+/// Which generator a suite cell comes from.
 ///
 /// `paper` is fitted to the paper's published path lengths and clearances by
 /// `trinav calibrate` (docs/evaluation.md, "The calibrated paper suite"); `dense` is the
-/// generator used before that fit, kept so every earlier number stays reproducible.
+/// generator used before that fit, kept so every earlier number stays reproducible. Both
+/// place cylinders under [`SuiteRules`]. The others are the world families of
+/// [`crate::family`] (docs/families.md), a generalisation benchmark over the same cell keys
+/// and layout seeds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Suite {
@@ -144,31 +155,113 @@ pub enum Suite {
     Paper,
     /// Obstacles spread over the whole ring, targets all around it.
     Dense,
+    /// Many static cylinders of radius 0.05-0.3 m, and movers.
+    Forest,
+    /// Walls with doors, L-shapes and corridors inside a walled perimeter.
+    Walls,
+    /// A walled room of 1.5-4 m with 5 cm posts.
+    Arena,
+    /// Movers and pendulums crossing the routes at 0.1-0.5 m/s.
+    Traffic,
+    /// One of forest, walls, arena and traffic per layout.
+    Mixed,
+}
+
+/// What generates a suite's cells of one size, as recorded in evaluation manifests: the
+/// placement rules of `paper` / `dense` (serialised exactly as before the families
+/// existed, so older manifests still match), or a family's parameters and the generator
+/// revision.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum SuiteDescription {
+    /// `paper` or `dense`.
+    Rules(SuiteRules),
+    /// A world family.
+    Family {
+        /// [`crate::family::GENERATOR_REVISION`].
+        revision: u32,
+        /// The family's parameters.
+        rules: FamilyRules,
+    },
 }
 
 impl Suite {
     /// Every suite, the default first.
-    pub const ALL: [Suite; 2] = [Suite::Paper, Suite::Dense];
+    pub const ALL: [Suite; 7] =
+        [Suite::Paper, Suite::Dense, Suite::Forest, Suite::Walls, Suite::Arena, Suite::Traffic, Suite::Mixed];
 
     /// The suite's name as written on the command line and in files.
     pub fn as_str(&self) -> &'static str {
         match self {
             Suite::Paper => "paper",
             Suite::Dense => "dense",
+            Suite::Forest => "forest",
+            Suite::Walls => "walls",
+            Suite::Arena => "arena",
+            Suite::Traffic => "traffic",
+            Suite::Mixed => "mixed",
         }
     }
 
-    /// The placement rules of one size.
-    pub fn rules(&self, size: SuiteSize) -> SuiteRules {
+    /// Every suite's name, comma-separated, for error messages and help.
+    pub fn names() -> String {
+        Suite::ALL.map(|s| s.as_str()).join(", ")
+    }
+
+    /// The cylinder placement rules of one size (`paper`, `dense`); `None` for a family.
+    pub fn rules(&self, size: SuiteSize) -> Option<SuiteRules> {
         match self {
-            Suite::Paper => SuiteRules::paper(size),
-            Suite::Dense => SuiteRules::dense(size),
+            Suite::Paper => Some(SuiteRules::paper(size)),
+            Suite::Dense => Some(SuiteRules::dense(size)),
+            _ => None,
+        }
+    }
+
+    /// A family's parameters of one size; `None` for `paper` and `dense`.
+    pub fn family_rules(&self, size: SuiteSize) -> Option<FamilyRules> {
+        Some(match self {
+            Suite::Paper | Suite::Dense => return None,
+            Suite::Forest => FamilyRules::Forest(ForestRules::for_size(size)),
+            Suite::Walls => FamilyRules::Walls(WallsRules::for_size(size)),
+            Suite::Arena => FamilyRules::Arena(ArenaRules::for_size(size)),
+            Suite::Traffic => FamilyRules::Traffic(TrafficRules::for_size(size)),
+            Suite::Mixed => FamilyRules::Mixed(MixedRules::for_size(size)),
+        })
+    }
+
+    /// What generates this suite's cells of one size (recorded in manifests).
+    pub fn description(&self, size: SuiteSize) -> SuiteDescription {
+        match (self.rules(size), self.family_rules(size)) {
+            (Some(r), _) => SuiteDescription::Rules(r),
+            (None, Some(rules)) => SuiteDescription::Family { revision: GENERATOR_REVISION, rules },
+            (None, None) => unreachable!("every suite has rules or family rules"),
+        }
+    }
+
+    /// The random stream's family code (the high half of the stream number); `dense` and
+    /// `paper` keep the codes they always had.
+    fn stream_code(&self) -> u64 {
+        match self {
+            Suite::Dense => 0x5,
+            Suite::Paper => 0x6,
+            Suite::Forest => 0x10,
+            Suite::Walls => 0x11,
+            Suite::Arena => 0x12,
+            Suite::Traffic => 0x13,
+            Suite::Mixed => 0x14,
         }
     }
 
     /// One cell of the suite: `size`, congestion `level`, layout `layout_seed`.
     pub fn cell(&self, size: SuiteSize, level: Level, layout_seed: u64) -> Scenario {
-        cell_with_rules(*self, &self.rules(size), size, level, layout_seed)
+        match (self.rules(size), self.family_rules(size)) {
+            (Some(rules), _) => cell_with_rules(*self, &rules, size, level, layout_seed),
+            (None, Some(family)) => {
+                let mut rng = cell_rng(self.stream_code(), size, level, layout_seed);
+                family.generate(&format!("{self}-{size}-{level}-{layout_seed}"), level, &mut rng)
+            }
+            (None, None) => unreachable!("every suite has rules or family rules"),
+        }
     }
 }
 
@@ -184,7 +277,7 @@ impl std::str::FromStr for Suite {
         Suite::ALL
             .into_iter()
             .find(|x| x.as_str() == s)
-            .ok_or_else(|| format!("unknown suite `{s}`; expected paper or dense"))
+            .ok_or_else(|| format!("unknown suite `{s}`; expected one of {}", Suite::names()))
     }
 }
 
@@ -367,7 +460,8 @@ fn check_pair(field: &str, (lo, hi): (f64, f64), min: f64, max: f64) -> Result<(
 }
 
 /// One cell of `suite`, generated under `rules` (the suite's own, or a calibration
-/// candidate's). The random stream depends on the suite, size, level and seed only.
+/// candidate's). The random stream depends on the suite, size, level and seed only. Meant
+/// for `paper` and `dense`; a family's cells come from [`Suite::cell`].
 pub fn cell_with_rules(
     suite: Suite,
     rules: &SuiteRules,
@@ -378,11 +472,7 @@ pub fn cell_with_rules(
     let (ns, nd) = level.counts(size);
     let mut rng = ChaCha8Rng::seed_from_u64(layout_seed);
     // The dense suite keeps the stream it always had, so its layouts are unchanged.
-    let family = match suite {
-        Suite::Dense => 0x5u64,
-        Suite::Paper => 0x6u64,
-    };
-    rng.set_stream(family << 32 | (size.side_m() as u64) << 8 | level.code());
+    rng.set_stream(suite.stream_code() << 32 | (size.side_m() as u64) << 8 | level.code());
     generate(&format!("{suite}-{size}-{level}-{layout_seed}"), rules, ns, nd, &mut rng)
 }
 
@@ -451,13 +541,13 @@ fn place_targets(rules: &SuiteRules, rng: &mut ChaCha8Rng) -> Vec<Target> {
 
 /// 0..n in bit-reversed order of their ceil(log2 n)-bit indices (0, 4, 2, 6, 1, 5, 3, 7
 /// for n = 8), skipping indices >= n: every prefix is spread over the whole range.
-fn bit_reversed_order(n: usize) -> Vec<usize> {
+pub(crate) fn bit_reversed_order(n: usize) -> Vec<usize> {
     let bits = usize::BITS - (n.max(2) - 1).leading_zeros();
     (0..1usize << bits).map(|i| i.reverse_bits() >> (usize::BITS - bits)).filter(|&i| i < n).collect()
 }
 
 /// Point at arc length `s` along the square of half-side `a`, starting at (a, 0), CCW.
-fn ring_point(a: f64, s: f64) -> Vec2 {
+pub(crate) fn ring_point(a: f64, s: f64) -> Vec2 {
     let s = s.rem_euclid(8.0 * a);
     // Corners: (a, a) at a, (-a, a) at 3a, (-a, -a) at 5a, (a, -a) at 7a.
     if s < a {
@@ -474,7 +564,7 @@ fn ring_point(a: f64, s: f64) -> Vec2 {
 }
 
 /// Shortest distance between two segments (zero where they cross).
-fn segment_distance(p: (Vec2, Vec2), q: (Vec2, Vec2)) -> f64 {
+pub(crate) fn segment_distance(p: (Vec2, Vec2), q: (Vec2, Vec2)) -> f64 {
     let side = |a: Vec2, b: Vec2, c: Vec2| (b - a).cross(c - a);
     let crosses =
         side(p.0, p.1, q.0) * side(p.0, p.1, q.1) < 0.0 && side(q.0, q.1, p.0) * side(q.0, q.1, p.1) < 0.0;
@@ -586,7 +676,7 @@ mod tests {
 
     #[test]
     fn counts_and_determinism() {
-        for suite in Suite::ALL {
+        for suite in [Suite::Paper, Suite::Dense] {
             for size in SuiteSize::ALL {
                 for level in Level::ALL {
                     let a = suite.cell(size, level, 7);
@@ -623,9 +713,9 @@ mod tests {
 
     #[test]
     fn targets_on_ring() {
-        for suite in Suite::ALL {
+        for suite in [Suite::Paper, Suite::Dense] {
             let sc = suite.cell(SuiteSize::S20, Level::Low, 1);
-            let a = suite.rules(SuiteSize::S20).ring_half_m();
+            let a = suite.rules(SuiteSize::S20).unwrap().ring_half_m();
             for t in &sc.targets {
                 let on = ((t.x.abs() - a).abs() < 1e-9 && t.y.abs() <= a + 1e-9)
                     || ((t.y.abs() - a).abs() < 1e-9 && t.x.abs() <= a + 1e-9);
@@ -685,7 +775,9 @@ mod tests {
         let ok = SuiteRules::paper(SuiteSize::S5);
         for s in Suite::ALL {
             for size in SuiteSize::ALL {
-                s.rules(size).validate().unwrap();
+                if let Some(r) = s.rules(size) {
+                    r.validate().unwrap();
+                }
             }
         }
         let cases: [(SuiteRules, &str); 6] = [
@@ -700,6 +792,10 @@ mod tests {
             assert_eq!(r.validate().unwrap_err().field, field);
         }
         assert_eq!("dense".parse::<Suite>(), Ok(Suite::Dense));
-        assert!("papr".parse::<Suite>().unwrap_err().contains("expected paper or dense"));
+        assert_eq!(
+            "papr".parse::<Suite>().unwrap_err(),
+            "unknown suite `papr`; expected one of paper, dense, forest, walls, arena, traffic, mixed"
+        );
+        assert_eq!("walls".parse::<Suite>(), Ok(Suite::Walls));
     }
 }
