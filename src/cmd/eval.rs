@@ -292,4 +292,25 @@ mod tests {
         let e = format!("{:#}", load_scenarios(&[repo("no-such.toml")]).unwrap_err());
         assert!(e.contains("--scenarios") && e.contains("no-such.toml"), "{e}");
     }
+
+    #[test]
+    fn a_family_is_a_suite_its_manifest_records_its_parameters_and_bad_names_list_the_suites() {
+        use clap::Parser;
+        let e = Cli::try_parse_from(["eval", "--suite", "forrest"]).err().unwrap().to_string();
+        let want =
+            "unknown suite `forrest`; expected one of paper, dense, forest, walls, arena, traffic, mixed";
+        assert!(e.lines().next().unwrap().contains(want), "{e}");
+        let out = tmp("family");
+        eval(&out, &["--methods", "goal", "--suite", "walls"]).unwrap();
+        let path = out.join(manifest::MANIFEST_FILE);
+        let m = manifest::read(&path).unwrap().unwrap();
+        assert_eq!(m.suites["walls"]["5"], Suite::Walls.description(trinav_sim::SuiteSize::S5));
+        // Rows flown by a generator with other parameters are not reused.
+        let text = std::fs::read_to_string(&path).unwrap();
+        let changed = text.replacen("\"spacing_m\": 1.3", "\"spacing_m\": 1.2", 1);
+        assert_ne!(text, changed, "{text}");
+        std::fs::write(&path, changed).unwrap();
+        let e = format!("{:#}", eval(&out, &["--methods", "goal", "--suite", "walls"]).unwrap_err());
+        assert!(e.contains("suites.walls.5.rules.spacing_m: 1.2 -> 1.3"), "{e}");
+    }
 }

@@ -122,7 +122,10 @@ impl Space {
             "values: the parameter space is empty (list at least one value for at least one field)"
         );
         let rules = self.base.rules(self.suite_size()?).with_context(|| {
-            format!("base: `{}` is a world family; calibrate fits the placement rules of paper or dense", self.base)
+            format!(
+                "base: `{}` is a world family; calibrate fits the placement rules of paper or dense",
+                self.base
+            )
         })?;
         let base = serde_json::to_value(rules)?;
         let Value::Object(base) = base else { anyhow::bail!("suite rules are not a table") };

@@ -29,6 +29,7 @@ pub use episode::{
     run_episode, run_episode_with, Contact, DynamicObs, EpisodeOptions, EpisodeSummary, FinalState,
     ObstacleKind, StepRecord,
 };
+pub use family::FamilyRules;
 pub use kinematic::{Kinematic, KinematicConfig, KINEMATIC_YAW_TIME_CONSTANT_S};
 pub use lab::{lab_room, lab_world};
 pub use obstacle::{Motion, ObstacleSpec};
@@ -36,7 +37,6 @@ pub use quadrotor::{Quadrotor, QuadrotorConfig};
 pub use scenario::{EpisodeConfig, Scenario, ScenarioError, StartPose, Target, VehicleConfig, WindConfig};
 pub use sensor::{RangeSensor, SensorConfig};
 pub use sim::{make_dynamics, Sim, SimError, SimOptions, StepReport, Termination};
-pub use family::FamilyRules;
 pub use suite::{training_world, Level, Suite, SuiteDescription, SuiteRules, SuiteSize};
 pub use trace::{
     read_trace, write_trace, Trace, TraceError, TraceHeader, TraceLine, TraceOutcome, TraceWriter,

@@ -44,12 +44,14 @@ impl ReachGrid {
         for o in sc.obstacles.iter().filter(|o| !o.is_dynamic()) {
             let shape = o.shape_at(0.0);
             let (lo, hi) = shape.aabb();
-            let to_cell = |v: f64, o: f64, n: usize| (((v - o) / cell_m).floor().max(0.0) as usize).min(n - 1);
+            let to_cell =
+                |v: f64, o: f64, n: usize| (((v - o) / cell_m).floor().max(0.0) as usize).min(n - 1);
             let (i0, i1) = (to_cell(lo.x - inflate, origin.x, nx), to_cell(hi.x + inflate, origin.x, nx));
             let (j0, j1) = (to_cell(lo.y - inflate, origin.y, ny), to_cell(hi.y + inflate, origin.y, ny));
             for j in j0..=j1 {
                 for i in i0..=i1 {
-                    let c = Vec2::new(origin.x + (i as f64 + 0.5) * cell_m, origin.y + (j as f64 + 0.5) * cell_m);
+                    let c =
+                        Vec2::new(origin.x + (i as f64 + 0.5) * cell_m, origin.y + (j as f64 + 0.5) * cell_m);
                     if shape.surface_distance(c) < inflate {
                         blocked[j * nx + i] = true;
                     }
@@ -135,7 +137,8 @@ mod tests {
 
     #[test]
     fn a_wall_across_the_workspace_cuts_the_target_off_and_a_gap_reopens_it() {
-        let wall = |a: (f64, f64), b: (f64, f64)| ObstacleSpec::wall(Vec2::new(a.0, a.1), Vec2::new(b.0, b.1), 0.1);
+        let wall =
+            |a: (f64, f64), b: (f64, f64)| ObstacleSpec::wall(Vec2::new(a.0, a.1), Vec2::new(b.0, b.1), 0.1);
         assert!(unreachable_targets(&world(vec![]), REACH_MARGIN_M).is_empty());
         assert_eq!(unreachable_targets(&world(vec![wall((0.0, -2.0), (0.0, 2.0))]), REACH_MARGIN_M), vec![0]);
         // A 0.5 m gap leaves 0.5 - 0.1 - 2 * 0.12 = 0.16 m for the inflated centre: open.

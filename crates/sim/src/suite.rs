@@ -14,7 +14,8 @@
 
 use crate::{
     family::{
-        cell_rng, ArenaRules, FamilyRules, ForestRules, MixedRules, TrafficRules, WallsRules, GENERATOR_REVISION,
+        cell_rng, ArenaRules, FamilyRules, ForestRules, MixedRules, TrafficRules, WallsRules,
+        GENERATOR_REVISION,
     },
     obstacle::{ObstacleSpec, DEFAULT_CYLINDER_RADIUS, DEFAULT_OBSTACLE_SPEED},
     scenario::{Scenario, StartPose, Target, DEFAULT_CAPTURE_RADIUS},
@@ -225,7 +226,7 @@ impl Suite {
             Suite::Walls => FamilyRules::Walls(WallsRules::for_size(size)),
             Suite::Arena => FamilyRules::Arena(ArenaRules::for_size(size)),
             Suite::Traffic => FamilyRules::Traffic(TrafficRules::for_size(size)),
-            Suite::Mixed => FamilyRules::Mixed(MixedRules::for_size(size)),
+            Suite::Mixed => FamilyRules::Mixed(Box::new(MixedRules::for_size(size))),
         })
     }
 

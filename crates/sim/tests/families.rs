@@ -3,10 +3,10 @@
 //! with the counts and ranges its rules state.
 
 use proptest::prelude::*;
+use trinav_core::Vec2;
 use trinav_sim::family::{is_feasible, ArenaRules, ForestRules, TrafficRules, WallsRules};
 use trinav_sim::reach::{unreachable_targets, REACH_MARGIN_M};
 use trinav_sim::{FamilyRules, Level, Motion, ObstacleSpec, Scenario, Suite, SuiteDescription, SuiteSize};
-use trinav_core::Vec2;
 
 const FAMILIES: [Suite; 5] = [Suite::Forest, Suite::Walls, Suite::Arena, Suite::Traffic, Suite::Mixed];
 
@@ -58,19 +58,28 @@ fn check(suite: Suite, size: SuiteSize, level: Level, seed: u64) {
             let pieces = walls(&sc) - 4;
             assert!((r.pieces[i]..=2 * r.pieces[i]).contains(&pieces), "{what}: {pieces} segments");
             assert!(sc.workspace.width() == r.side_m);
+            for o in &sc.obstacles[4..] {
+                let d = trinav_core::Shape::Segment(o.swept()).surface_distance(start);
+                assert!(d >= r.start_clearance_m, "{what}: a wall {d:.2} m from the start");
+            }
         }
         FamilyRules::Arena(r) => {
             assert_eq!((statics(&sc), movers(&sc), walls(&sc)), (r.posts[i], 0, 4), "{what}");
             for side in [sc.workspace.width(), sc.workspace.height()] {
                 assert!((r.room_m.0..=r.room_m.1).contains(&side), "{what}: room {side}");
             }
-            assert!(sc.obstacles.iter().filter(|o| !o.is_dynamic() && o.radius() < 0.05).count() == r.posts[i]);
+            assert!(
+                sc.obstacles.iter().filter(|o| !o.is_dynamic() && o.radius() < 0.05).count() == r.posts[i]
+            );
         }
         FamilyRules::Traffic(r) => {
             assert_eq!((statics(&sc), walls(&sc)), (0, 0), "{what}");
             assert_eq!(movers(&sc), r.movers[i] + r.pendulums[i], "{what}");
             for o in &sc.obstacles {
-                let ObstacleSpec::Cylinder { motion: Some(Motion::Linear { speed, .. } | Motion::Pendulum { speed, .. }), .. } = o
+                let ObstacleSpec::Cylinder {
+                    motion: Some(Motion::Linear { speed, .. } | Motion::Pendulum { speed, .. }),
+                    ..
+                } = o
                 else {
                     panic!("{what}: {o:?}")
                 };
@@ -175,6 +184,32 @@ fn descriptions_record_the_family_parameters_and_round_trip() {
     let a = Suite::Forest.description(SuiteSize::S5);
     let mut r = ForestRules::for_size(SuiteSize::S5);
     r.gap_m += 0.01;
-    assert_ne!(a, SuiteDescription::Family { revision: trinav_sim::family::GENERATOR_REVISION, rules: FamilyRules::Forest(r) });
-    let _ = (WallsRules::for_size(SuiteSize::S5), ArenaRules::for_size(SuiteSize::S5), TrafficRules::for_size(SuiteSize::S5));
+    assert_ne!(
+        a,
+        SuiteDescription::Family {
+            revision: trinav_sim::family::GENERATOR_REVISION,
+            rules: FamilyRules::Forest(r)
+        }
+    );
+    let _ = (
+        WallsRules::for_size(SuiteSize::S5),
+        ArenaRules::for_size(SuiteSize::S5),
+        TrafficRules::for_size(SuiteSize::S5),
+    );
+}
+
+/// Regression: with 0.6 m of start clearance a wall could lie across the start heading
+/// closer than the vehicle can turn away (the oracle hit it 1.3 s after the start in
+/// walls-20-moderate-4 and mixed-5-moderate-5). The clearance now covers the turn radius,
+/// the body, the wall's half thickness and a margin for the yaw-rate lag.
+#[test]
+fn no_wall_lies_across_the_start_closer_than_the_vehicle_can_turn() {
+    let v = trinav_sim::VehicleConfig::default();
+    for size in SuiteSize::ALL {
+        let r = WallsRules::for_size(size);
+        assert!(
+            r.start_clearance_m >= v.speed / v.r_max + v.body_radius + 0.5 * r.thickness_m + 0.3,
+            "{r:?}"
+        );
+    }
 }

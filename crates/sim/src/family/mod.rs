@@ -57,8 +57,8 @@ pub enum FamilyRules {
     Arena(ArenaRules),
     /// Movers and pendulums crossing the routes.
     Traffic(TrafficRules),
-    /// One of the other four per layout, drawn uniformly.
-    Mixed(MixedRules),
+    /// One of the other four per layout, drawn uniformly (boxed: it holds all four).
+    Mixed(Box<MixedRules>),
 }
 
 /// `mixed`: each layout is one of the four other families (uniform draw from the layout's

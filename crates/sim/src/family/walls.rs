@@ -45,7 +45,9 @@ pub struct WallsRules {
     /// Minimum distance from a piece to the workspace edge, where the perimeter wall's
     /// inner face is (m, default 0.8).
     pub boundary_gap_m: f64,
-    /// Minimum distance from the start to any wall (m, default 0.6).
+    /// Minimum distance from the start to any wall (m, default 1.0: a wall across the start
+    /// heading needs the turn radius, 0.5 m, plus the body, the wall's half thickness and
+    /// the yaw-rate lag; at 0.6 m the oracle hit such walls within 1.3 s).
     pub start_clearance_m: f64,
     /// Minimum distance from every target to any wall (m, default 0.4).
     pub target_clearance_m: f64,
@@ -66,7 +68,7 @@ impl WallsRules {
             thickness_m: 0.1,
             spacing_m: 1.3,
             boundary_gap_m: 0.8,
-            start_clearance_m: 0.6,
+            start_clearance_m: 1.0,
             target_clearance_m: 0.4,
             perimeter: true,
         };
@@ -130,9 +132,10 @@ impl WallsRules {
                 let inside =
                     p.iter().all(|(a, b)| [a, b].iter().all(|q| q.x.abs() <= bound && q.y.abs() <= bound));
                 let clear = p.iter().all(|&(a, b)| keep.clear(&ObstacleSpec::wall(a, b, t).swept()));
-                let spaced = pieces.iter().flatten().all(|&q| {
-                    p.iter().all(|&s| segment_distance(s, q) - t >= self.spacing_m)
-                });
+                let spaced = pieces
+                    .iter()
+                    .flatten()
+                    .all(|&q| p.iter().all(|&s| segment_distance(s, q) - t >= self.spacing_m));
                 (!p.is_empty() && inside && clear && spaced).then_some(p)
             });
             match placed {
