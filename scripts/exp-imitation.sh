@@ -46,7 +46,7 @@ for v in "$@"; do
     for name in best "$mid" last; do methods+=",policy:$ck/$name"; done
   done
   "$bin" eval --suite paper --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
-    --methods "$methods" --out "$out/validation-$p-$k-$c" --quiet > /dev/null
+    --methods "$methods" --out "$out/validation-$p-$k-$c" --restart --quiet > /dev/null
   echo "$p, teacher $k, $c: mean validation success on the paper suite"
   awk -F, 'NR > 1 { s[$1] += $6; n[$1]++ } END { for (m in s) printf "%.4f %s\n", s[m] / n[m], m }' \
     "$out/validation-$p-$k-$c/summary.csv" | sort -k1,1nr | tee "$out/validation-$p-$k-$c/ranking.txt"

@@ -92,3 +92,27 @@ echo "$p: best on the lab scenarios: $(head -1 "$out/validation-$p/ranking.txt")
 mkdir -p "policies/$p"
 cp "$dir/model.json" "$dir/model.safetensors" "policies/$p/"
 cp "$(dirname "$(dirname "$dir")")/progress.csv" "policies/$p/progress.csv"
+# The imitation presets (docs/training.md, "Imitating the oracle"): paper-standard-dagger
+# (the paper's actor and state; paper-enhanced-dagger trains identically and flies with
+# S-shape) and trinav (ppo-trinav). Seeds 1-4, 1M steps each; the last checkpoint of each
+# seed flies the calibrated paper suite's validation layouts (1000-1047 x 4 targets, six
+# congested cells), and the seed with the highest mean success ships.
+for p in paper-standard-dagger trinav; do
+  train "$p" "${seeds[@]}"
+done
+wait
+for p in paper-standard-dagger paper-enhanced-dagger trinav; do
+  src=$p suffix=""
+  [ "$p" = paper-enhanced-dagger ] && src=paper-standard-dagger suffix="+sshape"
+  methods=""
+  for s in "${seeds[@]}"; do methods+="${methods:+,}policy:$out/$src-s$s/checkpoints/last$suffix"; done
+  "$bin" eval --suite paper --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
+    --methods "$methods" --out "$out/validation-$p" --restart --quiet > /dev/null
+  best=$(awk -F, 'NR > 1 { s[$1] += $6; n[$1]++ } END { for (m in s) printf "%.6f %s\n", s[m] / n[m], m }' \
+    "$out/validation-$p/summary.csv" | sort -k1,1nr -k2,2 | tee "$out/validation-$p/ranking.txt" | head -1)
+  dir=$(echo "$best" | awk '{print $2}' | sed -e 's/^policy://' -e 's/+sshape$//')
+  echo "$p: best on validation: $best"
+  mkdir -p "policies/$p"
+  cp "$dir/model.json" "$dir/model.safetensors" "policies/$p/"
+  cp "$(dirname "$(dirname "$dir")")/progress.csv" "policies/$p/progress.csv"
+done
