@@ -142,7 +142,7 @@ pub fn evaluate<'py>(
     let rows = py.detach(|| {
         crate::guard("evaluate", || match &out {
             Some(dir) => {
-                let _lock = trinav_eval::io::lock_dir(dir).map_err(crate::chain_err)?;
+                let _lock = trinav_core::io::lock_dir(dir).map_err(|e| crate::chain_err(e.into()))?;
                 runner::run_eval(&spec, &registry, &dir.join("episodes.csv"), &|| {})
                     .map_err(crate::chain_err)
             }

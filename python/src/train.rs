@@ -140,7 +140,7 @@ pub fn train<'py>(
     }
     let _lock = match &out {
         Some(d) => {
-            let l = trinav_eval::io::lock_dir(d).map_err(crate::chain_err)?;
+            let l = trinav_core::io::lock_dir(d).map_err(|e| crate::chain_err(e.into()))?;
             std::fs::write(d.join("config.toml"), trainer.config().to_toml_string())
                 .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("writing {}: {e}", d.display())))?;
             Some(l)

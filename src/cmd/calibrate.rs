@@ -50,7 +50,7 @@ pub fn run(args: Args) -> Result<()> {
         .num_threads(args.threads.unwrap_or(0))
         .build()
         .context("thread pool")?;
-    let _lock = trinav_eval::io::lock_dir(&args.out)?;
+    let _lock = trinav_core::io::lock_dir(&args.out)?;
     for (stem, space) in &spaces {
         let bar = ProgressBar::new(0);
         if args.quiet {

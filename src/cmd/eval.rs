@@ -136,7 +136,7 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     // One writer per output directory (episodes.csv is appended).
-    let _lock = trinav_eval::io::lock_dir(&args.out)?;
+    let _lock = trinav_core::io::lock_dir(&args.out)?;
     manifest::claim(&args.out, &manifest, args.restart)?;
     let summary = run_spec(&spec, &registry, &args.out, args.threads, args.quiet)?;
     println!("{summary}");
@@ -205,9 +205,9 @@ pub fn run_spec(
     let order: Vec<String> =
         ALL_METHODS.iter().map(|s| s.to_string()).chain(spec.methods.iter().cloned()).collect();
     let cells = summarise(&rows, &order);
-    trinav_eval::io::write_atomic(&out.join("summary.csv"), to_csv(&cells).as_bytes())?;
+    trinav_core::io::write_atomic(&out.join("summary.csv"), to_csv(&cells).as_bytes())?;
     let md = to_markdown(&cells, Some(&trinav_eval::summary::paper_success));
-    trinav_eval::io::write_atomic(&out.join("summary.md"), md.as_bytes())?;
+    trinav_core::io::write_atomic(&out.join("summary.md"), md.as_bytes())?;
     Ok(md)
 }
 

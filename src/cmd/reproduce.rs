@@ -125,7 +125,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     plan.ablations = !args.no_ablations;
     plan.figures = !args.no_figures;
     let command = std::env::args().collect::<Vec<_>>().join(" ");
-    let _lock = trinav_eval::io::lock_dir(&args.out)?;
+    let _lock = trinav_core::io::lock_dir(&args.out)?;
     let opts = Options {
         out: args.out.clone(),
         policies: args.policies.clone().unwrap_or_else(default_policies_dir),

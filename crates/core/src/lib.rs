@@ -9,6 +9,7 @@ pub mod angle;
 pub mod beam;
 pub mod error;
 pub mod geometry;
+pub mod io;
 pub mod planner;
 pub mod pose;
 

@@ -390,7 +390,7 @@ pub fn search(
             };
             text.push_str(&serde_json::to_string(&line)?);
             text.push('\n');
-            crate::io::write_atomic(&path, text.as_bytes())?;
+            trinav_core::io::write_atomic(&path, text.as_bytes())?;
             stored.insert(c.key.clone(), line);
             flown += 1;
         }
@@ -409,7 +409,7 @@ pub fn search(
         .collect();
     ranked.sort_by(|a, b| a.2.total_cmp(&b.2));
     let search = Search { ranked, infeasible, flown };
-    crate::io::write_atomic(&out.join("report.md"), report(space, &search).as_bytes())?;
+    trinav_core::io::write_atomic(&out.join("report.md"), report(space, &search).as_bytes())?;
     Ok(search)
 }
 

@@ -3,7 +3,9 @@
 #![warn(missing_docs)]
 
 pub mod calibrate;
-pub mod io;
+/// The output-file primitives live in trinav-core; this alias keeps `trinav_eval::io`
+/// paths in the binary's train command working until it names `trinav_core::io`.
+pub use trinav_core::io;
 pub mod manifest;
 pub mod metrics;
 pub mod paper;

@@ -23,6 +23,13 @@ pub const MANIFEST_FILE: &str = "manifest.json";
 const FORMAT: &str = "trinav-eval-manifest";
 const FORMAT_VERSION: u32 = 1;
 
+/// Hex SHA-256 of a file's bytes.
+pub fn sha256_file(path: &Path) -> Result<String> {
+    use sha2::{Digest, Sha256};
+    let bytes = std::fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+    Ok(Sha256::digest(&bytes).iter().map(|b| format!("{b:02x}")).collect())
+}
+
 /// The binary's version: the crate version and the source revision it was built from.
 pub fn binary_version() -> String {
     format!("{} ({})", env!("CARGO_PKG_VERSION"), env!("TRINAV_SOURCE_REV"))
@@ -69,7 +76,7 @@ impl Manifest {
         }
         let mut scenario_files = BTreeMap::new();
         for name in spec.files.keys() {
-            scenario_files.insert(name.clone(), crate::io::sha256_file(Path::new(name))?);
+            scenario_files.insert(name.clone(), sha256_file(Path::new(name))?);
         }
         let mut methods = BTreeMap::new();
         for m in &spec.methods {
@@ -189,7 +196,8 @@ pub fn claim(dir: &Path, new: &Manifest, restart: bool) -> Result<()> {
             old.union(new)
         }
     };
-    crate::io::write_atomic(&path, serde_json::to_string_pretty(&merged)?.as_bytes())
+    trinav_core::io::write_atomic(&path, serde_json::to_string_pretty(&merged)?.as_bytes())?;
+    Ok(())
 }
 
 /// Reads a manifest; `None` when there is none. A file that is not a trinav manifest of

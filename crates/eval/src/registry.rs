@@ -226,7 +226,7 @@ impl Registry {
             MethodSpec::Fence(_) => unreachable!("unwrapped above"),
             MethodSpec::Classical { file: None, .. } => {}
             MethodSpec::Classical { file: Some(f), .. } => {
-                out.insert(format!("config {f}"), crate::io::sha256_file(Path::new(f))?);
+                out.insert(format!("config {f}"), crate::manifest::sha256_file(Path::new(f))?);
             }
             MethodSpec::Learned { dir, .. } => checkpoint_sources(&dir, &mut out)?,
         }
@@ -272,7 +272,7 @@ impl Registry {
 pub fn checkpoint_sources(dir: &Path, out: &mut Sources) -> Result<()> {
     for name in [trinav_ppo::checkpoint::SIDECAR_FILE, "model.safetensors"] {
         let f = dir.join(name);
-        let digest = crate::io::sha256_file(&f).with_context(|| {
+        let digest = crate::manifest::sha256_file(&f).with_context(|| {
             format!("policy {}: not a checkpoint directory (it needs {name})", dir.display())
         })?;
         out.insert(name.to_string(), digest);

@@ -337,7 +337,7 @@ pub fn read_rows(path: &Path) -> Result<Vec<EpisodeRow>> {
         for r in &rows {
             s.push_str(&r.to_line());
         }
-        crate::io::write_atomic(path, s.as_bytes())?;
+        trinav_core::io::write_atomic(path, s.as_bytes())?;
     }
     Ok(rows)
 }

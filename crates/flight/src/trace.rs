@@ -5,25 +5,19 @@
 //! whole (and a crash leaves the `.tmp` file to inspect).
 
 use serde::Serialize;
-use std::fs::File;
-use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::io::Write;
+use std::path::Path;
+use trinav_core::io::{AtomicFile, IoError};
 
 /// Streams JSON lines to `.<name>.tmp-<pid>` and renames to `path` on [`Self::finish`].
 pub struct FlightTraceWriter {
-    path: PathBuf,
-    tmp: PathBuf,
-    out: BufWriter<File>,
+    out: AtomicFile,
 }
 
 impl FlightTraceWriter {
-    /// Creates the temporary file.
+    /// Creates the temporary file (kept if the flight ends without [`Self::finish`]).
     pub fn create(path: &Path) -> std::io::Result<Self> {
-        let name =
-            path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "trace".into());
-        let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-        let out = BufWriter::new(File::create(&tmp)?);
-        Ok(Self { path: path.to_path_buf(), tmp, out })
+        Ok(Self { out: AtomicFile::create(path).map_err(os_error)?.keep_on_drop() })
     }
 
     /// Writes one line: `value`'s fields, with `"type": kind` first and a `flight` object.
@@ -48,8 +42,11 @@ impl FlightTraceWriter {
 
     /// Syncs and renames into place.
     pub fn finish(self) -> std::io::Result<()> {
-        let f = self.out.into_inner().map_err(|e| e.into_error())?;
-        f.sync_all()?;
-        std::fs::rename(&self.tmp, &self.path)
+        self.out.commit().map_err(os_error)
     }
+}
+
+/// The OS error alone: [`crate::FlightError::Trace`] names the trace file itself.
+fn os_error(e: IoError) -> std::io::Error {
+    e.source
 }

@@ -13,9 +13,10 @@ use crate::{
 use serde::{Deserialize, Serialize};
 use std::{
     fs::File,
-    io::{BufRead, BufWriter, Write},
+    io::{BufRead, Write},
     path::{Path, PathBuf},
 };
+use trinav_core::io::{AtomicFile, IoError};
 
 /// Trace format version written in every header.
 pub const TRACE_VERSION: u32 = 1;
@@ -170,27 +171,21 @@ pub enum TraceError {
 /// [`TraceWriter::finish`], so readers never see half a trace. Dropping an unfinished
 /// writer removes the temporary file.
 pub struct TraceWriter {
-    path: PathBuf,
-    tmp: PathBuf,
-    out: Option<BufWriter<File>>,
+    out: AtomicFile,
 }
 
 impl TraceWriter {
     /// Opens the temporary file.
     pub fn create(path: &Path) -> Result<Self, TraceError> {
-        let name =
-            path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_else(|| "trace".into());
-        let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-        let f = File::create(&tmp).map_err(|source| TraceError::Io { path: tmp.clone(), source })?;
-        Ok(Self { path: path.to_path_buf(), tmp, out: Some(BufWriter::new(f)) })
+        Ok(Self { out: AtomicFile::create(path)? })
     }
 
     /// Writes one line.
     pub fn write(&mut self, line: &TraceLine) -> Result<(), TraceError> {
-        let io = |source| TraceError::Io { path: self.tmp.clone(), source };
-        let out = self.out.as_mut().ok_or_else(|| io(std::io::Error::other("writer already finished")))?;
-        serde_json::to_writer(&mut *out, line).map_err(|e| io(std::io::Error::other(e)))?;
-        out.write_all(b"\n").map_err(io)
+        let written = serde_json::to_writer(&mut self.out, line).map_err(std::io::Error::other);
+        written
+            .and_then(|()| self.out.write_all(b"\n"))
+            .map_err(|source| TraceError::Io { path: self.out.temp_path().to_path_buf(), source })
     }
 
     /// Writes the header, every record and the outcome of a finished episode.
@@ -207,22 +202,14 @@ impl TraceWriter {
     }
 
     /// Flushes, syncs and renames the file into place.
-    pub fn finish(mut self) -> Result<(), TraceError> {
-        let out = self.out.take();
-        let io = |p: &Path, source| TraceError::Io { path: p.to_path_buf(), source };
-        if let Some(out) = out {
-            let f = out.into_inner().map_err(|e| io(&self.tmp, e.into_error()))?;
-            f.sync_all().map_err(|e| io(&self.tmp, e))?;
-        }
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| io(&self.path, e))
+    pub fn finish(self) -> Result<(), TraceError> {
+        Ok(self.out.commit()?)
     }
 }
 
-impl Drop for TraceWriter {
-    fn drop(&mut self) {
-        if self.out.is_some() {
-            let _ = std::fs::remove_file(&self.tmp);
-        }
+impl From<IoError> for TraceError {
+    fn from(e: IoError) -> Self {
+        TraceError::Io { path: e.path, source: e.source }
     }
 }
 

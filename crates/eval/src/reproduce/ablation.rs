@@ -265,7 +265,7 @@ fn train(
         train_seconds: t0.elapsed().as_secs_f64(),
     };
     let ck = checkpoint_in(dir).context("training wrote no checkpoint")?;
-    crate::io::write_atomic(&dir.join("variant.json"), serde_json::to_string_pretty(&rec)?.as_bytes())?;
+    trinav_core::io::write_atomic(&dir.join("variant.json"), serde_json::to_string_pretty(&rec)?.as_bytes())?;
     Ok((ck, rec))
 }
 

@@ -227,9 +227,9 @@ fn eval_stage(
             for r in read_rows(&csv)?.iter().filter(|r| !stale.contains(&r.method)) {
                 s.push_str(&r.to_line());
             }
-            crate::io::write_atomic(&csv, s.as_bytes())?;
+            trinav_core::io::write_atomic(&csv, s.as_bytes())?;
             old.methods.retain(|m, _| !stale.contains(m));
-            crate::io::write_atomic(&manifest_path, serde_json::to_string_pretty(&old)?.as_bytes())?;
+            trinav_core::io::write_atomic(&manifest_path, serde_json::to_string_pretty(&old)?.as_bytes())?;
         }
     }
     manifest::claim(dir, &new, restart)?;
@@ -339,7 +339,7 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
         )?;
         summarise(&env_rows, &method_order)
     };
-    crate::io::write_atomic(&out.join("env").join("summary.csv"), to_csv(&env_cells).as_bytes()).ok();
+    trinav_core::io::write_atomic(&out.join("env").join("summary.csv"), to_csv(&env_cells).as_bytes()).ok();
 
     let _ = writeln!(report, "## 1. Environment comparison\n");
     let _ = writeln!(
@@ -435,7 +435,7 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
             &mut times,
         )?;
         let cells = summarise(&rows, &method_order);
-        crate::io::write_atomic(&dir.join("summary.csv"), to_csv(&cells).as_bytes())?;
+        trinav_core::io::write_atomic(&dir.join("summary.csv"), to_csv(&cells).as_bytes())?;
         let _ = writeln!(
             report,
             "### The dense suite
@@ -844,7 +844,7 @@ fn run_inner(opts: &Options, progress: &dyn Progress) -> Result<Outcome> {
     let episodes_run: usize = times.iter().map(|t| t.episodes_run).sum();
     let header = header(opts, &times, seconds, &learned);
     let path = out.join("report.md");
-    crate::io::write_atomic(&path, format!("{header}{report}").as_bytes())?;
+    trinav_core::io::write_atomic(&path, format!("{header}{report}").as_bytes())?;
     Ok(Outcome { report: path, seconds, episodes_run })
 }
 
