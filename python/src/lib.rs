@@ -52,7 +52,7 @@ pub(crate) fn chain_err(e: anyhow::Error) -> PyErr {
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("PRESETS", trinav_nav::presets::PRESET_NAMES.to_vec())?;
     m.add("SUITES", config::SUITES.to_vec())?;
-    m.add("METHODS", trinav_eval::registry::ALL_METHODS.to_vec())?;
+    m.add("METHODS", trinav_eval::method::MethodId::ALL.map(|m| m.name()).to_vec())?;
     m.add("LEVELS", ["none", "low", "moderate", "high"].to_vec())?;
     m.add("SIZES", [5u32, 20].to_vec())?;
     m.add("PAPER_STEPS", trinav_nav::presets::PAPER_STEPS)?;

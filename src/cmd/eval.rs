@@ -4,7 +4,8 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use trinav_eval::manifest::{self, Manifest};
-use trinav_eval::registry::{default_policies_dir, Registry, ALL_METHODS};
+use trinav_eval::method::MethodId;
+use trinav_eval::registry::{default_policies_dir, Registry};
 use trinav_eval::runner::PlannerFactory;
 use trinav_eval::runner::{file_instances, instances, run_eval, EvalSpec, Files};
 use trinav_eval::summary::{summarise, to_csv, to_markdown};
@@ -203,7 +204,7 @@ pub fn run_spec(
     let rows = pool.install(|| run_eval(spec, registry, &episodes, &|| bar.inc(1)))?;
     bar.finish_and_clear();
     let order: Vec<String> =
-        ALL_METHODS.iter().map(|s| s.to_string()).chain(spec.methods.iter().cloned()).collect();
+        MethodId::ALL.iter().map(|m| m.to_string()).chain(spec.methods.iter().cloned()).collect();
     let cells = summarise(&rows, &order);
     trinav_core::io::write_atomic(&out.join("summary.csv"), to_csv(&cells).as_bytes())?;
     let md = to_markdown(&cells, Some(&trinav_eval::summary::paper_success));

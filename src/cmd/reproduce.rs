@@ -30,10 +30,8 @@ pub struct Args {
     /// Targets per layout, 1..=4 (default: 4 in both modes).
     #[arg(long)]
     pub targets: Option<usize>,
-    /// Train ablation variants that have no checkpoint (the default in both modes).
-    #[arg(long, conflicts_with = "no_train")]
-    pub train_ablations: bool,
-    /// Never train: evaluate only ablation variants with a shipped or cached checkpoint.
+    /// Never train: evaluate only ablation variants with a shipped or cached checkpoint
+    /// (both modes otherwise train the variants that have none, and cache them).
     #[arg(long)]
     pub no_train: bool,
     /// Training steps per ablation variant (default: 55,296 quick, the preset's long budget full).
@@ -109,9 +107,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if let Some(t) = args.targets {
         anyhow::ensure!((1..=4).contains(&t), "--targets must be in [1, 4] (the suite places 4)");
         plan.targets = t;
-    }
-    if args.train_ablations {
-        plan.train.train_missing = true;
     }
     if args.no_train {
         plan.train.train_missing = false;

@@ -7,6 +7,7 @@ pub mod calibrate;
 /// paths in the binary's train command working until it names `trinav_core::io`.
 pub use trinav_core::io;
 pub mod manifest;
+pub mod method;
 pub mod metrics;
 pub mod paper;
 pub mod registry;

@@ -10,9 +10,10 @@
 //! radians (sum of turning angles), energy in joules.
 //!
 //! Method names: the paper prints the no-map S-shape variant both as
-//! `PPO-NoMap-WithSshape` and `PPO-NoGrid-WithSshape`; both are [`Method::NoMapWithSshape`]
+//! `PPO-NoMap-WithSshape` and `PPO-NoGrid-WithSshape`; both are [`MethodId::PpoNoMapSshape`]
 //! here (the row keeps the spelling as printed in [`EnvRow::as_printed`]).
 
+use crate::method::MethodId;
 use trinav_sim::Level;
 
 /// A mean and a standard deviation, as the paper prints `9.37 ± 1.20`.
@@ -69,70 +70,6 @@ const fn with_energy(m: Metrics, mean: f64, std: f64) -> Metrics {
     Metrics { energy_j: Some(ms(mean, std)), ..m }
 }
 
-/// The five methods of the paper's comparison.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Method {
-    /// PPO without the grid map and without S-shape movement (10 inputs).
-    NoMapNoSshape,
-    /// PPO without the grid map, with S-shape movement (printed also `PPO-NoGrid-WithSshape`).
-    NoMapWithSshape,
-    /// PPO with the grid map, without S-shape movement: the paper's "standard" method.
-    WithMapNoSshape,
-    /// PPO with the grid map and S-shape movement: the paper's "enhanced" method.
-    WithMapWithSshape,
-    /// The model-predictive-control baseline.
-    Mpc,
-}
-
-impl Method {
-    /// All five, in the paper's row order.
-    pub const ALL: [Method; 5] = [
-        Method::NoMapNoSshape,
-        Method::NoMapWithSshape,
-        Method::WithMapNoSshape,
-        Method::WithMapWithSshape,
-        Method::Mpc,
-    ];
-
-    /// The normalised paper name, e.g. `PPO-WithMap-WithSshape`.
-    pub fn paper_name(&self) -> &'static str {
-        match self {
-            Method::NoMapNoSshape => "PPO-NoMap-NoSshape",
-            Method::NoMapWithSshape => "PPO-NoMap-WithSshape",
-            Method::WithMapNoSshape => "PPO-WithMap-NoSshape",
-            Method::WithMapWithSshape => "PPO-WithMap-WithSshape",
-            Method::Mpc => "MPC",
-        }
-    }
-
-    /// Parses a method name, case-insensitively; accepts the paper's names, the
-    /// `PPO-NoGrid-WithSshape` spelling, `standard`, `enhanced` and `mpc`.
-    pub fn parse(name: &str) -> Option<Method> {
-        let n = name.trim().to_ascii_lowercase().replace('_', "-");
-        let n = n.replace("nogrid", "nomap").replace("withgrid", "withmap");
-        Some(match n.as_str() {
-            "ppo-nomap-nosshape" => Method::NoMapNoSshape,
-            "ppo-nomap-withsshape" => Method::NoMapWithSshape,
-            "ppo-withmap-nosshape" | "standard" => Method::WithMapNoSshape,
-            "ppo-withmap-withsshape" | "enhanced" => Method::WithMapWithSshape,
-            "mpc" => Method::Mpc,
-            _ => return None,
-        })
-    }
-}
-
-/// Parses a congestion level as the paper or our tables write it (`none`, `No obstacle`,
-/// `low`, `moderate`, `high`), case-insensitively.
-pub fn parse_level(name: &str) -> Option<Level> {
-    Some(match name.trim().to_ascii_lowercase().as_str() {
-        "none" | "no obstacle" | "no-obstacle" | "no_obstacle" => Level::None,
-        "low" => Level::Low,
-        "moderate" => Level::Moderate,
-        "high" => Level::High,
-        _ => return None,
-    })
-}
-
 /// Where a table's numbers were measured.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Setting {
@@ -143,7 +80,7 @@ pub enum Setting {
         /// Congestion level.
         level: Level,
         /// Method evaluated (all ablation rows vary one parameter of this method).
-        method: Method,
+        method: MethodId,
     },
     /// Simulation, every method in every level of one world size.
     SimAllLevels {
@@ -187,7 +124,7 @@ pub struct EnvRow {
     /// Congestion level.
     pub level: Level,
     /// Method (normalised).
-    pub method: Method,
+    pub method: MethodId,
     /// The method name exactly as printed in this row.
     pub as_printed: &'static str,
     /// The row's numbers.
@@ -205,12 +142,12 @@ pub struct EnvTable {
     pub rows: &'static [EnvRow],
 }
 
-const fn env(level: Level, method: Method, as_printed: &'static str, metrics: Metrics) -> EnvRow {
+const fn env(level: Level, method: MethodId, as_printed: &'static str, metrics: Metrics) -> EnvRow {
     EnvRow { level, method, as_printed, metrics }
 }
 
 use Level as L;
-use Method as M;
+use MethodId as M;
 
 /// `tab:env_comparison_5`: performance in the 5 x 5 m environments.
 pub const ENV_COMPARISON_5: EnvTable = EnvTable {
@@ -224,102 +161,97 @@ pub const ENV_COMPARISON_5: EnvTable = EnvTable {
     },
     size_m: 5,
     rows: &[
+        env(L::None, M::PpoNoMap, "PPO-NoMap-NoSshape", met(100.0, 101.84, (2.59, 0.48), None, (4.01, 1.14))),
         env(
             L::None,
-            M::NoMapNoSshape,
-            "PPO-NoMap-NoSshape",
-            met(100.0, 101.84, (2.59, 0.48), None, (4.01, 1.14)),
-        ),
-        env(
-            L::None,
-            M::NoMapWithSshape,
+            M::PpoNoMapSshape,
             "PPO-NoMap-WithSshape",
             met(100.0, 101.85, (2.59, 0.48), None, (4.02, 1.11)),
         ),
         env(
             L::None,
-            M::WithMapNoSshape,
+            M::PpoStandard,
             "PPO-WithMap-NoSshape",
             met(100.0, 166.69, (2.57, 0.48), None, (2.34, 1.06)),
         ),
         env(
             L::None,
-            M::WithMapWithSshape,
+            M::PpoEnhanced,
             "PPO-WithMap-WithSshape",
             met(100.0, 166.30, (2.57, 0.48), None, (2.61, 1.02)),
         ),
         env(L::None, M::Mpc, "MPC", met(100.0, 33.20, (2.44, 0.32), None, (2.35, 1.07))),
         env(
             L::Low,
-            M::NoMapNoSshape,
+            M::PpoNoMap,
             "PPO-NoMap-NoSshape",
             met(94.0, 102.05, (2.57, 0.48), Some((1.66, 0.31)), (3.97, 1.15)),
         ),
         env(
             L::Low,
-            M::NoMapWithSshape,
+            M::PpoNoMapSshape,
             "PPO-NoGrid-WithSshape",
             met(93.0, 102.30, (2.56, 0.48), Some((1.66, 0.31)), (3.98, 1.08)),
         ),
         env(
             L::Low,
-            M::WithMapNoSshape,
+            M::PpoStandard,
             "PPO-WithMap-NoSshape",
             met(99.0, 165.14, (2.61, 0.54), Some((1.64, 0.31)), (2.74, 1.60)),
         ),
         env(
             L::Low,
-            M::WithMapWithSshape,
+            M::PpoEnhanced,
             "PPO-WithMap-WithSshape",
             met(98.0, 164.36, (2.60, 0.52), Some((1.65, 0.31)), (2.90, 1.44)),
         ),
         env(L::Low, M::Mpc, "MPC", met(98.0, 35.57, (2.43, 0.33), Some((1.66, 0.31)), (2.45, 1.23))),
         env(
             L::Moderate,
-            M::NoMapNoSshape,
+            M::PpoNoMap,
             "PPO-NoMap-NoSshape",
             met(87.0, 100.35, (2.62, 0.47), Some((1.20, 0.15)), (4.01, 1.14)),
         ),
         env(
             L::Moderate,
-            M::NoMapWithSshape,
+            M::PpoNoMapSshape,
             "PPO-NoGrid-WithSshape",
             met(89.0, 100.66, (2.61, 0.48), Some((1.19, 0.16)), (4.02, 1.10)),
         ),
         env(
             L::Moderate,
-            M::WithMapNoSshape,
+            M::PpoStandard,
             "PPO-WithMap-NoSshape",
             met(94.0, 165.75, (2.63, 0.50), Some((1.20, 0.14)), (3.00, 1.43)),
         ),
         env(
             L::Moderate,
-            M::WithMapWithSshape,
+            M::PpoEnhanced,
             "PPO-WithMap-WithSshape",
             met(96.0, 165.04, (2.69, 0.57), Some((1.20, 0.14)), (3.33, 1.48)),
         ),
         env(L::Moderate, M::Mpc, "MPC", met(91.0, 31.78, (2.45, 0.31), Some((1.26, 0.16)), (2.69, 1.24))),
         env(
             L::High,
-            M::NoMapNoSshape,
+            M::PpoNoMap,
             "PPO-NoMap-NoSshape",
             met(79.0, 99.98, (2.64, 0.46), Some((1.10, 0.05)), (4.39, 1.58)),
         ),
         env(
             L::High,
-            M::NoMapWithSshape,
+            M::PpoNoMapSshape,
             "PPO-NoGrid-WithSshape",
             met(81.0, 100.77, (2.62, 0.46), Some((1.10, 0.05)), (4.25, 1.40)),
         ),
         env(
             L::High,
-            M::WithMapNoSshape,
+            M::PpoStandard,
             "PPO-WithMap-NoSshape",
             met(88.0, 163.20, (2.80, 0.78), Some((1.11, 0.07)), (3.79, 2.34)),
         ),
         env(
             L::High,
-            M::WithMapWithSshape,
+            M::PpoEnhanced,
             "PPO-WithMap-WithSshape",
             met(94.0, 158.62, (2.97, 0.98), Some((1.10, 0.08)), (4.24, 2.55)),
         ),
@@ -338,102 +270,97 @@ pub const ENV_COMPARISON_20: EnvTable = EnvTable {
     },
     size_m: 20,
     rows: &[
+        env(L::None, M::PpoNoMap, "PPO-NoMap-NoSshape", met(100.0, 33.07, (9.23, 1.04), None, (12.17, 2.22))),
         env(
             L::None,
-            M::NoMapNoSshape,
-            "PPO-NoMap-NoSshape",
-            met(100.0, 33.07, (9.23, 1.04), None, (12.17, 2.22)),
-        ),
-        env(
-            L::None,
-            M::NoMapWithSshape,
+            M::PpoNoMapSshape,
             "PPO-NoMap-WithSshape",
             met(100.0, 33.21, (9.22, 1.05), None, (12.24, 1.94)),
         ),
         env(
             L::None,
-            M::WithMapNoSshape,
+            M::PpoStandard,
             "PPO-WithMap-NoSshape",
             met(100.0, 80.58, (9.15, 1.07), None, (2.74, 0.92)),
         ),
         env(
             L::None,
-            M::WithMapWithSshape,
+            M::PpoEnhanced,
             "PPO-WithMap-WithSshape",
             met(100.0, 80.20, (9.15, 1.06), None, (5.67, 1.14)),
         ),
         env(L::None, M::Mpc, "MPC", met(100.0, 35.79, (8.97, 1.00), None, (2.66, 1.18))),
         env(
             L::Low,
-            M::NoMapNoSshape,
+            M::PpoNoMap,
             "PPO-NoMap-NoSshape",
             met(87.0, 33.19, (9.11, 1.02), Some((3.07, 0.48)), (12.21, 2.15)),
         ),
         env(
             L::Low,
-            M::NoMapWithSshape,
+            M::PpoNoMapSshape,
             "PPO-NoMap-WithSshape",
             met(88.0, 33.21, (9.13, 1.02), Some((3.09, 0.52)), (12.13, 1.91)),
         ),
         env(
             L::Low,
-            M::WithMapNoSshape,
+            M::PpoStandard,
             "PPO-WithMap-NoSshape",
             met(97.0, 79.27, (9.22, 1.25), Some((3.05, 0.49)), (3.54, 1.80)),
         ),
         env(
             L::Low,
-            M::WithMapWithSshape,
+            M::PpoEnhanced,
             "PPO-WithMap-WithSshape",
             met(97.0, 79.77, (9.25, 1.23), Some((3.04, 0.48)), (6.17, 1.76)),
         ),
         env(L::Low, M::Mpc, "MPC", met(92.0, 34.55, (8.91, 0.97), Some((3.06, 0.49)), (2.97, 1.47))),
         env(
             L::Moderate,
-            M::NoMapNoSshape,
+            M::PpoNoMap,
             "PPO-NoMap-NoSshape",
             met(75.0, 33.12, (9.29, 1.05), Some((1.76, 0.34)), (12.14, 2.02)),
         ),
         env(
             L::Moderate,
-            M::NoMapWithSshape,
+            M::PpoNoMapSshape,
             "PPO-NoMap-WithSshape",
             met(75.0, 32.68, (9.28, 1.06), Some((1.76, 0.34)), (12.25, 1.86)),
         ),
         env(
             L::Moderate,
-            M::WithMapNoSshape,
+            M::PpoStandard,
             "PPO-WithMap-NoSshape",
             met(90.0, 77.77, (9.37, 1.20), Some((1.70, 0.36)), (4.51, 2.44)),
         ),
         env(
             L::Moderate,
-            M::WithMapWithSshape,
+            M::PpoEnhanced,
             "PPO-WithMap-WithSshape",
             met(92.0, 79.03, (9.38, 1.12), Some((1.71, 0.34)), (6.90, 2.08)),
         ),
         env(L::Moderate, M::Mpc, "MPC", met(80.0, 29.42, (8.92, 0.95), Some((1.71, 0.33)), (3.04, 1.40))),
         env(
             L::High,
-            M::NoMapNoSshape,
+            M::PpoNoMap,
             "PPO-NoMap-NoSshape",
             met(62.0, 33.42, (9.18, 0.98), Some((1.34, 0.27)), (12.07, 1.95)),
         ),
         env(
             L::High,
-            M::NoMapWithSshape,
+            M::PpoNoMapSshape,
             "PPO-NoMap-WithSshape",
             met(62.0, 33.33, (9.19, 0.99), Some((1.34, 0.27)), (12.24, 1.69)),
         ),
         env(
             L::High,
-            M::WithMapNoSshape,
+            M::PpoStandard,
             "PPO-WithMap-NoSshape",
             met(79.0, 79.06, (9.41, 1.14), Some((1.29, 0.26)), (5.78, 3.16)),
         ),
         env(
             L::High,
-            M::WithMapWithSshape,
+            M::PpoEnhanced,
             "PPO-WithMap-WithSshape",
             met(83.0, 79.69, (9.55, 1.29), Some((1.28, 0.26)), (8.06, 2.83)),
         ),
@@ -457,14 +384,8 @@ pub fn env_comparison(size_m: u32) -> &'static [EnvRow] {
 }
 
 /// One row of the environment comparison.
-pub fn env_row(method: Method, size_m: u32, level: Level) -> Option<&'static EnvRow> {
+pub fn env_row(method: MethodId, size_m: u32, level: Level) -> Option<&'static EnvRow> {
     env_comparison(size_m).iter().find(|r| r.method == method && r.level == level)
-}
-
-/// The paper's success rate (%) of a method (any name [`Method::parse`] accepts) in a
-/// suite cell (level as [`parse_level`] accepts); `None` for unknown names or sizes.
-pub fn env_success(method: &str, size_m: u32, level: &str) -> Option<f64> {
-    env_row(Method::parse(method)?, size_m, parse_level(level)?).map(|r| r.metrics.success_pct)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -609,7 +530,7 @@ const fn ab<P>(param: P, param_label: &'static str, is_default: bool, metrics: M
 /// Study for Grid Map"); the method is the standard one (PPO-WithMap-NoSshape): the
 /// default rows equal that method's 20 x 20 moderate row of `tab:env_comparison_20`.
 pub const ABLATION_SETTING: Setting =
-    Setting::Sim { size_m: 20, level: Level::Moderate, method: Method::WithMapNoSshape };
+    Setting::Sim { size_m: 20, level: Level::Moderate, method: MethodId::PpoStandard };
 
 const ABLATION_NOTE: &str = "Setting from the text: 20 x 20 m, moderate density. The method is not \
      named; the default row equals PPO-WithMap-NoSshape's 20 x 20 moderate row, so it is the \
@@ -797,7 +718,7 @@ pub const REWARD_ABLATION: AblationTable<RewardWeights> = AblationTable {
 /// The setting of both S-shape tables: "high-congestion 20 x 20 m² environments" with the
 /// enhanced method (A = 0 is "the standard method without S-shape movement").
 pub const SSHAPE_SETTING: Setting =
-    Setting::Sim { size_m: 20, level: Level::High, method: Method::WithMapWithSshape };
+    Setting::Sim { size_m: 20, level: Level::High, method: MethodId::PpoEnhanced };
 
 const SSHAPE_DEFAULT: Metrics =
     with_energy(met(86.0, 78.08, (9.86, 1.41), Some((1.29, 0.26)), (8.12, 3.02)), 401.46, 42.96);
@@ -1074,9 +995,12 @@ mod tests {
             "PPO-WithMap-WithSshape",
             "MPC",
         ];
-        let five: Vec<f64> = names.iter().map(|m| env_success(m, 5, "high").unwrap()).collect();
+        let success = |m: &str, size| {
+            env_row(MethodId::from_paper_name(m).unwrap(), size, Level::High).unwrap().metrics.success_pct
+        };
+        let five: Vec<f64> = names.iter().map(|m| success(m, 5)).collect();
         assert_eq!(five, [79.0, 81.0, 88.0, 94.0, 90.0]);
-        let twenty: Vec<f64> = names.iter().map(|m| env_success(m, 20, "high").unwrap()).collect();
+        let twenty: Vec<f64> = names.iter().map(|m| success(m, 20)).collect();
         assert_eq!(twenty, [62.0, 62.0, 79.0, 83.0, 71.0]);
     }
 
@@ -1086,7 +1010,7 @@ mod tests {
             let rows = env_comparison(size);
             assert_eq!(rows.len(), 20);
             for level in Level::ALL {
-                for method in Method::ALL {
+                for method in MethodId::PAPER {
                     let n = rows.iter().filter(|r| r.level == level && r.method == method).count();
                     assert_eq!(n, 1, "{size} {level:?} {method:?}");
                 }
@@ -1094,35 +1018,26 @@ mod tests {
             for r in rows {
                 // N/A clearance exactly where there are no obstacles.
                 assert_eq!(r.metrics.clearance_m.is_none(), r.level == Level::None);
-                assert_eq!(Method::parse(r.as_printed), Some(r.method));
+                assert_eq!(MethodId::from_paper_name(r.as_printed), Some(r.method));
             }
         }
         assert!(env_comparison(7).is_empty());
-        assert_eq!(env_success("MPC", 7, "high"), None);
+        assert_eq!(env_row(MethodId::Mpc, 7, Level::High), None);
     }
 
     #[test]
     fn pinned_cells() {
-        let r = env_row(Method::WithMapWithSshape, 5, Level::High).unwrap();
+        let r = env_row(MethodId::PpoEnhanced, 5, Level::High).unwrap();
         assert_eq!(r.metrics.plan_time_ms, 158.62);
         assert_eq!(r.metrics.path_length_m, MeanStd { mean: 2.97, std: 0.98 });
         assert_eq!(r.metrics.smoothness, MeanStd { mean: 4.24, std: 2.55 });
-        let r = env_row(Method::Mpc, 20, Level::Moderate).unwrap();
+        let r = env_row(MethodId::Mpc, 20, Level::Moderate).unwrap();
         assert_eq!(r.metrics.plan_time_ms, 29.42);
         assert_eq!(r.metrics.clearance_m, Some(MeanStd { mean: 1.71, std: 0.33 }));
-        assert_eq!(env_success("PPO-NoGrid-WithSshape", 5, "Low"), Some(93.0));
-        assert_eq!(env_success("standard", 20, "No obstacle"), Some(100.0));
-        assert_eq!(env_success("enhanced", 20, "moderate"), Some(92.0));
-    }
-
-    #[test]
-    fn method_names_normalise() {
-        assert_eq!(Method::parse("PPO-NoGrid-WithSshape"), Some(Method::NoMapWithSshape));
-        assert_eq!(Method::parse("ppo_withmap_withsshape"), Some(Method::WithMapWithSshape));
-        assert_eq!(Method::parse("dwa"), None);
-        for m in Method::ALL {
-            assert_eq!(Method::parse(m.paper_name()), Some(m));
-        }
+        let success = |m, size, level| env_row(m, size, level).map(|r| r.metrics.success_pct);
+        assert_eq!(success(MethodId::PpoNoMapSshape, 5, Level::Low), Some(93.0));
+        assert_eq!(success(MethodId::PpoStandard, 20, Level::None), Some(100.0));
+        assert_eq!(success(MethodId::PpoEnhanced, 20, Level::Moderate), Some(92.0));
     }
 
     #[test]
@@ -1147,7 +1062,7 @@ mod tests {
 
     #[test]
     fn every_ablation_default_row_is_the_standard_method_at_20_moderate() {
-        let reference = env_row(Method::WithMapNoSshape, 20, Level::Moderate).unwrap().metrics;
+        let reference = env_row(MethodId::PpoStandard, 20, Level::Moderate).unwrap().metrics;
         let defaults = [
             SIGMA_ABLATION.default_row().unwrap().metrics,
             RHO_ABLATION.default_row().unwrap().metrics,

@@ -13,6 +13,7 @@
 //! | `mpc+sshape`, `dwa:FILE.toml+sshape`, ... | a classical planner wrapped in S-shape sensing |
 //! | `NAME+fence` (any of the above, e.g. `ppo-standard+fence`, `policy:DIR+sshape+fence`) | wrapped in the geofence, which keeps it inside the scenario's workspace (beyond the paper; `GeofenceConfig` defaults) |
 
+use crate::method::MethodId;
 use crate::runner::{PlannerFactory, Sources};
 use anyhow::{bail, Context, Result};
 use std::collections::HashMap;
@@ -27,50 +28,6 @@ use trinav_planners::{
 };
 use trinav_ppo::Policy;
 use trinav_sim::Scenario;
-
-/// The shipped-policy methods and their presets, in the paper's table order.
-pub const LEARNED_METHODS: [(&str, &str); 4] = [
-    ("ppo-nomap", "paper-nomap"),
-    ("ppo-nomap-sshape", "paper-nomap-sshape"),
-    ("ppo-standard", "paper-standard"),
-    ("ppo-enhanced", "paper-enhanced"),
-];
-
-/// Shipped policies beyond the paper's four variants, and their presets.
-pub const BEYOND_METHODS: [(&str, &str); 2] = [("ppo-avoid", "trinav-avoid"), ("ppo-lab", "trinav-lab")];
-
-/// Every built-in method name.
-pub const ALL_METHODS: [&str; 11] = [
-    "ppo-nomap",
-    "ppo-nomap-sshape",
-    "ppo-standard",
-    "ppo-enhanced",
-    "ppo-avoid",
-    "ppo-lab",
-    "mpc",
-    "dwa",
-    "apf",
-    "oracle",
-    "goal",
-];
-
-/// The paper's name of a method, for tables.
-pub fn paper_name(method: &str) -> &str {
-    match method {
-        "ppo-nomap" => "PPO-NoMap-NoSshape",
-        "ppo-nomap-sshape" => "PPO-NoMap-WithSshape",
-        "ppo-standard" => "PPO-WithMap-NoSshape",
-        "ppo-enhanced" => "PPO-WithMap-WithSshape",
-        "mpc" => "MPC",
-        "dwa" => "DWA",
-        "apf" => "APF",
-        "oracle" => "Oracle",
-        "goal" => "Goal (blind)",
-        "ppo-avoid" => "PPO-Avoid (beyond the paper)",
-        "ppo-lab" => "PPO-Lab (beyond the paper)",
-        m => m,
-    }
-}
 
 /// The directory holding the shipped policies: `$TRINAV_POLICIES`, else `policies/` in the
 /// current directory, else the source tree's `policies/`.
@@ -143,18 +100,20 @@ fn planner_config<C: serde::de::DeserializeOwned + Default>(file: Option<&str>) 
     }
 }
 
-/// Builds a classical planner ([`CLASSICAL`]), optionally from a TOML config file; `None`
+/// Builds a classical planner (a built-in that is not learned), optionally from a TOML config file; `None`
 /// for any other name.
 fn classical(name: &str, file: Option<&str>) -> Result<Option<Box<dyn Planner>>> {
     let ctx = |e: trinav_core::ConfigError| {
         anyhow::anyhow!("{e}{}", file.map_or(String::new(), |f| format!(" (in {f})")))
     };
-    Ok(Some(match name {
-        "goal" => boxed(GoalPlanner::new(planner_config::<GoalPlannerConfig>(file)?).map_err(ctx)?),
-        "mpc" => boxed(Mpc::new(planner_config::<MpcConfig>(file)?).map_err(ctx)?),
-        "dwa" => boxed(Dwa::new(planner_config::<DwaConfig>(file)?).map_err(ctx)?),
-        "apf" => boxed(Apf::new(planner_config::<ApfConfig>(file)?).map_err(ctx)?),
-        "oracle" => boxed(Oracle::new(planner_config::<OracleConfig>(file)?).map_err(ctx)?),
+    Ok(Some(match MethodId::of(name) {
+        Some(MethodId::Goal) => {
+            boxed(GoalPlanner::new(planner_config::<GoalPlannerConfig>(file)?).map_err(ctx)?)
+        }
+        Some(MethodId::Mpc) => boxed(Mpc::new(planner_config::<MpcConfig>(file)?).map_err(ctx)?),
+        Some(MethodId::Dwa) => boxed(Dwa::new(planner_config::<DwaConfig>(file)?).map_err(ctx)?),
+        Some(MethodId::Apf) => boxed(Apf::new(planner_config::<ApfConfig>(file)?).map_err(ctx)?),
+        Some(MethodId::Oracle) => boxed(Oracle::new(planner_config::<OracleConfig>(file)?).map_err(ctx)?),
         _ => return Ok(None),
     }))
 }
@@ -169,8 +128,6 @@ enum MethodSpec<'a> {
     /// A checkpoint: `policy:DIR[+sshape]`, or a shipped preset's (`ppo-standard`, ...).
     Learned { dir: PathBuf, preset: Option<&'static str>, sshape: bool },
 }
-
-const CLASSICAL: [&str; 5] = ["goal", "mpc", "dwa", "apf", "oracle"];
 
 impl Registry {
     fn parse<'a>(&self, method: &'a str) -> Result<MethodSpec<'a>> {
@@ -192,7 +149,7 @@ impl Registry {
             Some((n, f)) => (n, Some(f)),
             None => (base, None),
         };
-        if CLASSICAL.contains(&name) {
+        if MethodId::of(name).is_some_and(|m| !m.is_learned()) {
             return Ok(MethodSpec::Classical { name, file, sshape });
         }
         if file.is_some() {
@@ -200,13 +157,11 @@ impl Registry {
                 "`{name}:FILE` takes a config file only for goal, mpc, dwa, apf and oracle (got `{method}`)"
             );
         }
-        let Some((_, preset_name)) =
-            LEARNED_METHODS.iter().chain(BEYOND_METHODS.iter()).find(|(n, _)| *n == method)
-        else {
+        let Some(preset_name) = MethodId::of(method).and_then(MethodId::preset_name) else {
             bail!(
                 "unknown method `{method}`; expected one of {}, policy:DIR[+sshape], or a classical planner \
                  with a config file and / or S-shape: mpc:FILE.toml, dwa+sshape, ...",
-                ALL_METHODS.join(", ")
+                MethodId::ALL.map(MethodId::name).join(", ")
             );
         };
         Ok(MethodSpec::Learned {

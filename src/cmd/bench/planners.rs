@@ -4,7 +4,8 @@
 
 use anyhow::Result;
 use std::path::PathBuf;
-use trinav_eval::registry::{default_policies_dir, Registry, ALL_METHODS};
+use trinav_eval::method::MethodId;
+use trinav_eval::registry::{default_policies_dir, Registry};
 use trinav_eval::runner::PlannerFactory;
 use trinav_sim::{run_episode, Level, Sim, SimOptions, Suite, SuiteSize};
 
@@ -40,7 +41,7 @@ struct Row {
 pub fn run(args: Args) -> Result<()> {
     let registry = Registry::new(args.policies.clone().unwrap_or_else(default_policies_dir));
     let methods: Vec<String> =
-        args.methods.clone().unwrap_or_else(|| ALL_METHODS.iter().map(|s| s.to_string()).collect());
+        args.methods.clone().unwrap_or_else(|| MethodId::ALL.iter().map(|m| m.to_string()).collect());
     let mut rows = Vec::new();
     for m in &methods {
         for size in [SuiteSize::S5, SuiteSize::S20] {

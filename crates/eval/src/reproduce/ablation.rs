@@ -11,11 +11,59 @@ use trinav_grid::Reduction;
 use trinav_nav::presets::{preset, Preset};
 use trinav_nav::{EnvMeta, NavEnvConfig};
 
+/// Which checkpoint an ablation row is evaluated with. Its name (`sigma-2`, `default`,
+/// `default-retrained`) is the directory under `<policies>/ablations/` and the cache, and
+/// [`AblationId::method`] the method name in the stage's CSV.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum AblationId {
+    /// The preset's own configuration: the shipped `paper-standard` policy.
+    Default,
+    /// The preset's configuration trained with the variants' seed and budget.
+    Retrained,
+    /// A changed configuration, named after the changed value (`sigma-2`, `op-max`).
+    Variant(String),
+}
+
+impl AblationId {
+    /// The name used for directories.
+    pub fn name(&self) -> &str {
+        match self {
+            AblationId::Default => "default",
+            AblationId::Retrained => "default-retrained",
+            AblationId::Variant(id) => id,
+        }
+    }
+
+    /// The method name of its rows in `ablations/episodes.csv`.
+    pub fn method(&self) -> String {
+        format!("abl:{}", self.name())
+    }
+}
+
+impl std::fmt::Display for AblationId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Ordered by name, the order of the cache directories.
+impl Ord for AblationId {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.name().cmp(other.name())
+    }
+}
+
+impl PartialOrd for AblationId {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
 /// One ablation variant.
 #[derive(Debug, Clone)]
 pub struct Variant {
-    /// Identifier, used as directory name and CSV method suffix, e.g. `sigma-2`.
-    pub id: String,
+    /// Which checkpoint it is evaluated with.
+    pub id: AblationId,
     /// LaTeX label of the paper table this row belongs to.
     pub table: &'static str,
     /// The row's parameter as the paper prints it.
@@ -33,15 +81,16 @@ pub fn base_preset() -> Preset {
     preset("paper-standard").expect("built-in preset")
 }
 
-/// Every row of the six grid ablations and the reward ablation, in the paper's order.
-/// Default rows all have id `default`.
+/// Every row of the paper's ablation tables that change the trained configuration (the
+/// grid and reward ablations, [`tables`]), in the paper's order. Default rows all have id
+/// [`AblationId::Default`].
 pub fn variants() -> Vec<Variant> {
     let base = base_preset().env;
     let mut v = Vec::new();
     let mut push = |table: &'static str, label: &'static str, id: String, env: NavEnvConfig| {
         // Default = the shipped configuration, decided by value, not by the paper's flag.
         let is_default = env == base;
-        let id = if is_default { "default".to_string() } else { id };
+        let id = if is_default { AblationId::Default } else { AblationId::Variant(id) };
         v.push(Variant { id, table, param_label: label, is_default, env });
     };
     for r in paper::SIGMA_ABLATION.rows {
@@ -95,6 +144,12 @@ pub fn variants() -> Vec<Variant> {
         );
     }
     v
+}
+
+/// The paper tables whose rows are trained variants: those measured in the ablation
+/// setting (the S-shape tables vary execution only).
+pub fn tables() -> Vec<paper::LabelledTable> {
+    paper::ablation_tables().into_iter().filter(|t| t.info.setting == paper::ABLATION_SETTING).collect()
 }
 
 /// The distinct non-default variants (each trained once).
@@ -188,7 +243,7 @@ pub struct TrainPlan {
     pub seed: u64,
 }
 
-/// Finds (or trains) the checkpoint of every variant. `standard` is the shipped
+/// Finds (or trains) the checkpoint of a variant. `standard` is the shipped
 /// `paper-standard` checkpoint (for default rows).
 pub fn resolve(
     variant: &Variant,
@@ -204,13 +259,37 @@ pub fn resolve(
             None => Source::Missing("no shipped paper-standard policy".into()),
         };
     }
-    let shipped_dir = policies.join("ablations").join(&variant.id);
+    find_or_train(&variant.id, &variant.env, policies, cache, plan, log)
+}
+
+/// Finds (or trains) the preset's own configuration with the variants' budget
+/// ([`AblationId::Retrained`]).
+pub fn resolve_retrained_default(
+    policies: &Path,
+    cache: &Path,
+    plan: &TrainPlan,
+    log: &dyn Fn(&str),
+) -> Source {
+    find_or_train(&AblationId::Retrained, &base_preset().env, policies, cache, plan, log)
+}
+
+/// A shipped checkpoint of `id` trained for `env`, else a cached one, else (when the plan
+/// allows) a new training into the cache.
+fn find_or_train(
+    id: &AblationId,
+    env: &NavEnvConfig,
+    policies: &Path,
+    cache: &Path,
+    plan: &TrainPlan,
+    log: &dyn Fn(&str),
+) -> Source {
+    let shipped_dir = policies.join("ablations").join(id.name());
     if let Some(ck) = checkpoint_in(&shipped_dir) {
-        match meta_matches(&ck, &variant.env) {
+        match meta_matches(&ck, env) {
             Ok(true) => {
                 // The reward weights are not part of env_meta: check a variant.json if shipped.
                 let rec = read_record(&shipped_dir);
-                if rec.as_ref().is_none_or(|r| r.env == variant.env) {
+                if rec.as_ref().is_none_or(|r| &r.env == env) {
                     return Source::Shipped(ck);
                 }
                 log(&format!("shipped {} has another reward configuration; ignored", shipped_dir.display()));
@@ -219,17 +298,17 @@ pub fn resolve(
             Err(e) => log(&format!("shipped {}: {e:#}; ignored", ck.display())),
         }
     }
-    let dir = cache.join(&variant.id);
+    let dir = cache.join(id.name());
     if let (Some(ck), Some(rec)) = (checkpoint_in(&dir), read_record(&dir)) {
         // Any finished training of the same environment is reused, whatever its budget.
-        if rec.env == variant.env && matches!(meta_matches(&ck, &variant.env), Ok(true)) {
+        if &rec.env == env && matches!(meta_matches(&ck, env), Ok(true)) {
             return Source::Cached(ck, rec);
         }
     }
     if !plan.train_missing {
         return Source::Missing("no shipped or cached checkpoint, training disabled in this run".into());
     }
-    match train(variant, &dir, plan, log) {
+    match train(id, env, &dir, plan, log) {
         Ok((ck, rec)) => Source::Trained(ck, rec),
         Err(e) => Source::Missing(format!("training failed: {e:#}")),
     }
@@ -241,7 +320,8 @@ fn read_record(dir: &Path) -> Option<VariantRecord> {
 }
 
 fn train(
-    variant: &Variant,
+    id: &AblationId,
+    env: &NavEnvConfig,
     dir: &Path,
     plan: &TrainPlan,
     log: &dyn Fn(&str),
@@ -252,14 +332,14 @@ fn train(
     }
     std::fs::create_dir_all(dir)?;
     let mut p = base_preset();
-    p.env = variant.env.clone();
-    log(&format!("training ablation `{}` ({} steps, seed {})", variant.id, plan.steps, plan.seed));
+    p.env = env.clone();
+    log(&format!("training ablation `{id}` ({} steps, seed {})", plan.steps, plan.seed));
     let t0 = std::time::Instant::now();
     trinav_nav::train::train_preset(&p, plan.steps, plan.seed, dir, None, false)
         .map_err(|e| anyhow::anyhow!("{e}"))?;
     let rec = VariantRecord {
-        id: variant.id.clone(),
-        env: variant.env.clone(),
+        id: id.name().to_string(),
+        env: env.clone(),
         steps: plan.steps,
         seed: plan.seed,
         train_seconds: t0.elapsed().as_secs_f64(),
@@ -276,11 +356,11 @@ mod tests {
     #[test]
     fn variants_cover_every_row_with_unique_ids() {
         let v = variants();
-        let rows: usize = paper::ablation_tables().iter().take(7).map(|t| t.rows.len()).sum();
+        let rows: usize = tables().iter().map(|t| t.rows.len()).sum();
         assert_eq!(v.len(), rows);
         let t = trainable_variants();
         assert_eq!(t.len(), 14, "{:?}", t.iter().map(|x| &x.id).collect::<Vec<_>>());
-        let mut ids: Vec<_> = t.iter().map(|v| v.id.clone()).collect();
+        let mut ids: Vec<_> = t.iter().map(|v| v.id.to_string()).collect();
         ids.sort();
         ids.dedup();
         assert_eq!(ids.len(), 14);
@@ -296,7 +376,7 @@ mod tests {
             assert_ne!(x.env, base_preset().env, "{}", x.id);
         }
         for x in v.iter().filter(|v| v.is_default) {
-            assert_eq!(x.id, "default");
+            assert_eq!(x.id, AblationId::Default);
         }
     }
 
@@ -313,7 +393,7 @@ mod tests {
     fn trained_once_then_cached() {
         // A tiny budget (one PPO rollout): trains into the cache, then the same variant is
         // found there and never retrained.
-        let v = trainable_variants().into_iter().find(|v| v.id == "resolution-32").unwrap();
+        let v = trainable_variants().into_iter().find(|v| v.id.name() == "resolution-32").unwrap();
         let tmp = std::env::temp_dir().join(format!("trinav-abl-train-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&tmp);
         let plan = TrainPlan { train_missing: true, steps: 2048, seed: 3 };
@@ -327,7 +407,7 @@ mod tests {
         assert!(matches!(again, Source::Cached(..)), "{again:?}");
         assert_eq!(std::fs::metadata(ck.join("model.safetensors")).unwrap().modified().unwrap(), mtime);
         // Another variant's environment does not match this checkpoint.
-        let other = trainable_variants().into_iter().find(|v| v.id == "sigma-2").unwrap();
+        let other = trainable_variants().into_iter().find(|v| v.id.name() == "sigma-2").unwrap();
         assert!(!meta_matches(ck, &other.env).unwrap());
         let _ = std::fs::remove_dir_all(&tmp);
     }

@@ -1,6 +1,7 @@
 //! The model-efficiency table: parameters, bytes, inference latency and the maximum
 //! control frequency, measured on this machine.
 
+use crate::method::MethodId;
 use crate::paper::MODEL_EFFICIENCY;
 use crate::reproduce::factory::learned_planner;
 use anyhow::Result;
@@ -129,6 +130,23 @@ pub fn table(ours: &[Efficiency]) -> String {
         format!("{:.0}", 1e3 / e.step_median_ms)
     });
     s
+}
+
+/// Stage 4: measures the shipped standard and no-map policies; a failed measurement
+/// becomes a note.
+pub fn run(st: &mut super::stage::Stages<'_>) -> Vec<Efficiency> {
+    let t0 = std::time::Instant::now();
+    let mut eff = Vec::new();
+    for m in [MethodId::PpoStandard, MethodId::PpoNoMap] {
+        if let Some(ck) = st.checkpoint(m) {
+            match measure(m.name(), &ck, st.opts.plan.latency_calls) {
+                Ok(e) => eff.push(e),
+                Err(e) => st.notes.push(format!("efficiency of {m} failed: {e:#}")),
+            }
+        }
+    }
+    st.time("model efficiency", t0);
+    eff
 }
 
 #[cfg(test)]

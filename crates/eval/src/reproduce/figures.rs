@@ -2,7 +2,7 @@
 //! method on one instance, path-step panels (environment | G | g), training curves and
 //! bars of energy and success per method.
 
-use crate::registry::paper_name;
+use crate::method::MethodId;
 use crate::runner::{Files, Instance, PlannerFactory, World};
 use crate::summary::CellSummary;
 use anyhow::{Context, Result};
@@ -135,7 +135,10 @@ pub fn trajectories(
         let mut poses: Vec<(f64, f64, f64)> = ep.records.iter().map(|r| (r.x, r.y, r.yaw)).collect();
         poses.push((ep.final_state.x, ep.final_state.y, ep.final_state.yaw));
         outcomes.push((m.clone(), ep.termination.as_str().to_string()));
-        trajs.push(Trajectory { name: format!("{} ({})", paper_name(m), ep.termination.as_str()), poses });
+        trajs.push(Trajectory {
+            name: format!("{} ({})", MethodId::table_name_of(m), ep.termination.as_str()),
+            poses,
+        });
     }
     let cfg = TrajectoryConfig {
         title: match &inst.world {
@@ -336,7 +339,7 @@ pub fn method_bars(
             whiskers.push(v.map(|x| x.1));
         }
         if values.iter().any(|v| v.is_some()) {
-            series.push(BarSeries { name: paper_name(m).to_string(), values, whiskers });
+            series.push(BarSeries { name: MethodId::table_name_of(m).to_string(), values, whiskers });
         }
     }
     if series.is_empty() {

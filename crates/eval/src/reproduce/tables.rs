@@ -1,9 +1,9 @@
 //! Markdown tables of the reproduction report: our numbers beside the paper's, and plain
 //! verdicts where they differ.
 
+use crate::method::MethodId;
 use crate::metrics::Interval;
-use crate::paper::{self, LabelledTable, MeanStd, Method, Metrics};
-use crate::registry::paper_name;
+use crate::paper::{self, LabelledTable, MeanStd, Metrics};
 use crate::summary::{Cell, CellSummary};
 use std::fmt::Write;
 use trinav_sim::Level;
@@ -38,8 +38,8 @@ pub fn verdict(ours: &Interval, paper_pct: f64) -> &'static str {
 }
 
 /// The paper's method of one of our method names, if the paper has it.
-pub fn paper_method(method: &str) -> Option<Method> {
-    Method::parse(paper_name(method))
+pub fn paper_method(method: &str) -> Option<MethodId> {
+    MethodId::of(method).filter(|m| m.in_paper())
 }
 
 /// The two-value cell `ours / paper`.
@@ -70,7 +70,7 @@ pub fn env_table(size: u32, cells: &[CellSummary], method_order: &[String]) -> S
                 s,
                 "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 level,
-                paper_name(m),
+                MethodId::table_name_of(m),
                 pct_ci(&c.success),
                 pmet.map(|p| format!("{:.0}", p.success_pct)).unwrap_or("–".into()),
                 pmet.map(|p| verdict(&c.success, p.success_pct)).unwrap_or("–"),
@@ -217,7 +217,7 @@ pub fn env_differences(size: u32, cells: &[CellSummary]) -> Vec<String> {
                 size,
                 size,
                 level,
-                paper_name(&c.method),
+                MethodId::table_name_of(&c.method),
                 100.0 * c.success.estimate,
                 100.0 * c.success.lo,
                 100.0 * c.success.hi,
