@@ -107,7 +107,7 @@ fn thousands(n: u64) -> String {
     let digits = n.to_string();
     let mut out = String::new();
     for (i, c) in digits.chars().enumerate() {
-        if i > 0 && (digits.len() - i) % 3 == 0 {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
             out.push(',');
         }
         out.push(c);
@@ -453,3 +453,15 @@ const CONVENTIONS: &str = "### Conventions\n\n\
 - Smoothness: sum of absolute turning angles between consecutive motion vectors (rad).\n\
 - Energy: the simulator's electrical-energy surrogate for the kinematic model (J); the \
   paper's is Webots battery consumption.\n\n";
+
+#[cfg(test)]
+mod tests {
+    use super::thousands;
+
+    #[test]
+    fn thousands_groups_digits_like_the_paper() {
+        assert_eq!(thousands(17_283), "17,283");
+        assert_eq!(thousands(283), "283");
+        assert_eq!(thousands(1_000_000), "1,000,000");
+    }
+}
