@@ -4,7 +4,8 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use trinav_eval::manifest::{self, Manifest};
-use trinav_eval::registry::{default_policies_dir, Registry, ALL_METHODS};
+use trinav_eval::method::MethodId;
+use trinav_eval::registry::{default_policies_dir, Registry};
 use trinav_eval::runner::PlannerFactory;
 use trinav_eval::runner::{file_instances, instances, run_eval, EvalSpec, Files};
 use trinav_eval::summary::{summarise, to_csv, to_markdown};
@@ -137,7 +138,7 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     // One writer per output directory (episodes.csv is appended).
-    let _lock = trinav_eval::io::lock_dir(&args.out)?;
+    let _lock = trinav_core::io::lock_dir(&args.out)?;
     manifest::claim(&args.out, &manifest, args.restart)?;
     let summary = run_spec(&spec, &registry, &args.out, args.threads, args.quiet)?;
     println!("{summary}");
@@ -204,11 +205,11 @@ pub fn run_spec(
     let rows = pool.install(|| run_eval(spec, registry, &episodes, &|| bar.inc(1)))?;
     bar.finish_and_clear();
     let order: Vec<String> =
-        ALL_METHODS.iter().map(|s| s.to_string()).chain(spec.methods.iter().cloned()).collect();
+        MethodId::ALL.iter().map(|m| m.to_string()).chain(spec.methods.iter().cloned()).collect();
     let cells = summarise(&rows, &order);
-    trinav_eval::io::write_atomic(&out.join("summary.csv"), to_csv(&cells).as_bytes())?;
+    trinav_core::io::write_atomic(&out.join("summary.csv"), to_csv(&cells).as_bytes())?;
     let md = to_markdown(&cells, Some(&trinav_eval::summary::paper_success));
-    trinav_eval::io::write_atomic(&out.join("summary.md"), md.as_bytes())?;
+    trinav_core::io::write_atomic(&out.join("summary.md"), md.as_bytes())?;
     Ok(md)
 }
 
