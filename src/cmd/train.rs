@@ -19,9 +19,10 @@ pub struct Args {
     /// Total environment steps (default: the preset's; on resume: the original run's).
     #[arg(long)]
     pub steps: Option<u64>,
-    /// Seed of everything random.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// Seed of everything random (default 0; a resumed run keeps its own, and a
+    /// different one given here is refused).
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Output directory (progress.csv, checkpoints/, curves.png/.svg, config.toml).
     #[arg(long, default_value = "runs/train")]
     pub out: PathBuf,
@@ -124,7 +125,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     }
     let p = preset(&args.preset, args.env_config.as_deref())?;
     // One writer per output directory (checkpoints and progress.csv would interleave).
-    let _lock = trinav_eval::io::lock_dir(&args.out)?;
+    let _lock = trinav_core::io::lock_dir(&args.out)?;
     let (mut trainer, env_meta) = match &args.resume {
         Some(dir) => {
             if args.config.is_some() {
@@ -132,6 +133,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             }
             let (t, meta) = Trainer::resume(dir, p.make_env, Some(p.make_eval_env))
                 .with_context(|| format!("resuming from {}", dir.display()))?;
+            if let Some(seed) = args.seed.filter(|s| *s != t.seed()) {
+                anyhow::bail!(
+                    "--seed {seed} cannot change a resumed run: {} was trained with seed {} (drop --seed)",
+                    dir.display(),
+                    t.seed()
+                );
+            }
             if meta != p.env_meta {
                 anyhow::bail!(
                     "checkpoint env_meta {meta} does not match preset `{}` ({})",
@@ -150,7 +158,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 }
                 None => p.cfg,
             };
-            (Trainer::new(cfg, p.make_env, Some(p.make_eval_env), args.seed)?, p.env_meta)
+            (Trainer::new(cfg, p.make_env, Some(p.make_eval_env), args.seed.unwrap_or(0))?, p.env_meta)
         }
     };
     let default_steps = if args.paper_budget { trinav_nav::presets::PAPER_STEPS } else { p.steps };
@@ -171,14 +179,23 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         env_meta,
     };
     let start = std::time::Instant::now();
+    let before = trainer.num_timesteps();
     let summary = trainer.learn(&opts)?;
     let csv = args.out.join("progress.csv");
     trinav_eval::reproduce::figures::training_curves(&csv, &args.out.join("curves"), &args.preset)?;
     let last_eval = summary.updates.iter().rev().find_map(|u| u.eval_mean_reward);
+    let per_update = trainer.config().rollout_size();
+    let rounded = if summary.total_timesteps != total {
+        format!(" ({total} asked; training runs whole updates of {per_update} steps)")
+    } else {
+        String::new()
+    };
+    let resumed = if before > 0 { format!(" after the {before} of the checkpoint") } else { String::new() };
     println!(
-        "trained {} steps in {:.1} s; best eval {}; last eval {}; outputs in {}",
-        summary.total_timesteps,
+        "trained {} steps{resumed} in {:.1} s, {} in all{rounded}; best eval {}; last eval {}; outputs in {}",
+        summary.total_timesteps - before,
         start.elapsed().as_secs_f64(),
+        summary.total_timesteps,
         summary.best_eval.map(|v| format!("{v:.1}")).unwrap_or_else(|| "-".into()),
         last_eval.map(|v| format!("{v:.1}")).unwrap_or_else(|| "-".into()),
         args.out.display()

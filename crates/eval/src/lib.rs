@@ -3,9 +3,6 @@
 #![warn(missing_docs)]
 
 pub mod calibrate;
-/// The output-file primitives live in trinav-core; this alias keeps `trinav_eval::io`
-/// paths in the binary's train command working until it names `trinav_core::io`.
-pub use trinav_core::io;
 pub mod manifest;
 pub mod method;
 pub mod metrics;

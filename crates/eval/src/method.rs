@@ -26,6 +26,13 @@ pub enum MethodId {
     PpoAvoid,
     /// Policy of the `trinav-lab` preset: the paper's lab room (beyond the paper).
     PpoLab,
+    /// The paper's standard method (same actor and state) trained with the oracle
+    /// imitation term (`paper-standard-dagger`).
+    PpoStandardDagger,
+    /// The same policy flown with S-shape movement, as the paper's enhanced method.
+    PpoEnhancedDagger,
+    /// Policy of the `trinav` preset: the best-effort learned planner (beyond the paper).
+    PpoTrinav,
     /// Model-predictive control (PANOC).
     Mpc,
     /// Dynamic window approach.
@@ -42,13 +49,16 @@ use MethodId as M;
 
 impl MethodId {
     /// Every built-in method, learned ones first in the paper's table order.
-    pub const ALL: [MethodId; 11] = [
+    pub const ALL: [MethodId; 14] = [
         M::PpoNoMap,
         M::PpoNoMapSshape,
         M::PpoStandard,
         M::PpoEnhanced,
         M::PpoAvoid,
         M::PpoLab,
+        M::PpoStandardDagger,
+        M::PpoEnhancedDagger,
+        M::PpoTrinav,
         M::Mpc,
         M::Dwa,
         M::Apf,
@@ -71,6 +81,9 @@ impl MethodId {
             M::PpoEnhanced => "ppo-enhanced",
             M::PpoAvoid => "ppo-avoid",
             M::PpoLab => "ppo-lab",
+            M::PpoStandardDagger => "ppo-standard-dagger",
+            M::PpoEnhancedDagger => "ppo-enhanced-dagger",
+            M::PpoTrinav => "ppo-trinav",
             M::Mpc => "mpc",
             M::Dwa => "dwa",
             M::Apf => "apf",
@@ -89,6 +102,9 @@ impl MethodId {
             M::PpoEnhanced => "PPO-WithMap-WithSshape",
             M::PpoAvoid => "PPO-Avoid (beyond the paper)",
             M::PpoLab => "PPO-Lab (beyond the paper)",
+            M::PpoStandardDagger => "PPO-WithMap-NoSshape, DAgger-PPO",
+            M::PpoEnhancedDagger => "PPO-WithMap-WithSshape, DAgger-PPO",
+            M::PpoTrinav => "PPO-TriNav (beyond the paper)",
             M::Mpc => "MPC",
             M::Dwa => "DWA",
             M::Apf => "APF",
@@ -107,6 +123,9 @@ impl MethodId {
             M::PpoEnhanced => "paper-enhanced",
             M::PpoAvoid => "trinav-avoid",
             M::PpoLab => "trinav-lab",
+            M::PpoStandardDagger => "paper-standard-dagger",
+            M::PpoEnhancedDagger => "paper-enhanced-dagger",
+            M::PpoTrinav => "trinav",
             _ => return None,
         })
     }

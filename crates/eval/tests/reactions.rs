@@ -12,8 +12,16 @@ use trinav_eval::registry::Registry;
 use trinav_eval::runner::PlannerFactory;
 use trinav_sim::{run_episode, Scenario, Sim, SimOptions};
 
-const POLICIES: [&str; 5] =
-    ["paper-standard", "paper-enhanced", "paper-nomap", "paper-nomap-sshape", "trinav-avoid"];
+const POLICIES: [&str; 8] = [
+    "paper-standard",
+    "paper-enhanced",
+    "paper-nomap",
+    "paper-nomap-sshape",
+    "trinav-avoid",
+    "paper-standard-dagger",
+    "paper-enhanced-dagger",
+    "trinav",
+];
 
 fn policies() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../policies")
