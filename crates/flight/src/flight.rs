@@ -129,7 +129,7 @@ pub enum FlightError {
     #[error("not taking off: {0}")]
     Link(#[from] LinkError),
     /// The trace could not be written.
-    #[error("trace {path}: {source}")]
+    #[error("trace {path}")]
     Trace {
         /// File.
         path: PathBuf,

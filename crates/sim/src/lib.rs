@@ -18,6 +18,7 @@ pub mod scenario;
 pub mod sensor;
 pub mod sim;
 pub mod suite;
+pub mod toml_path;
 pub mod trace;
 pub mod workspace;
 pub mod world;

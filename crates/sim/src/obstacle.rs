@@ -15,6 +15,9 @@ pub const DEFAULT_CYLINDER_RADIUS: f64 = 0.2;
 /// Default average speed of a moving obstacle (m/s), half the UAV speed (SPEC section 5).
 pub const DEFAULT_OBSTACLE_SPEED: f64 = 0.25;
 
+/// Smallest pendulum amplitude accepted (m).
+pub const MIN_PENDULUM_AMPLITUDE: f64 = 1e-3;
+
 fn default_radius() -> f64 {
     DEFAULT_CYLINDER_RADIUS
 }
@@ -52,7 +55,7 @@ pub enum Motion {
         /// Swing direction (rad, CCW from +x, default 0).
         #[serde(default)]
         angle: f64,
-        /// Half the swing (m, > 0).
+        /// Half the swing (m, in [0.001, 100]).
         amplitude: f64,
         /// Average speed over a period (m/s, > 0, default 0.25).
         #[serde(default = "default_speed")]
@@ -226,8 +229,9 @@ impl ObstacleSpec {
                     }
                     Some(Motion::Pendulum { angle, amplitude, speed, phase }) => {
                         check_range(&f("motion.angle"), angle, -2.0 * PI, 2.0 * PI)?;
-                        check_positive(&f("motion.amplitude"), amplitude)?;
-                        check_range(&f("motion.amplitude"), amplitude, 0.0, 100.0)?;
+                        // The angular rate is pi speed / (2 amplitude): below a millimetre it
+                        // overflows to infinity and the position becomes NaN.
+                        check_range(&f("motion.amplitude"), amplitude, MIN_PENDULUM_AMPLITUDE, 100.0)?;
                         check_positive(&f("motion.speed"), speed)?;
                         check_range(&f("motion.speed"), speed, 0.0, 20.0)?;
                         check_phase(&f("motion.phase"), phase)?;

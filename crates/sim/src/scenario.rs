@@ -1,5 +1,6 @@
 //! Scenarios as data: a TOML description of any world (see `docs/scenario-format.md`).
 
+use crate::toml_path::TomlError;
 use crate::{
     kinematic::KinematicConfig, obstacle::ObstacleSpec, quadrotor::QuadrotorConfig, sensor::SensorConfig,
     workspace::Workspace,
@@ -25,11 +26,20 @@ pub enum ScenarioError {
         /// Underlying error.
         source: std::io::Error,
     },
-    /// The TOML is malformed, has an unknown key, a missing key or a wrong type.
+    /// The text is not TOML.
+    #[error("scenario TOML syntax error at line {line}, column {column}: {message}")]
+    Syntax {
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// Parser message.
+        message: String,
+    },
+    /// The TOML has an unknown key, a missing key or a wrong type.
     #[error("invalid scenario field `{field}`: {message}")]
     Parse {
-        /// Dotted path of the offending key, as far as it can be located (e.g.
-        /// `obstacles[2].radiuss`).
+        /// Dotted path of the offending key (e.g. `obstacles[2].radiuss`).
         field: String,
         /// Parser message.
         message: String,
@@ -44,7 +54,7 @@ impl ScenarioError {
     /// Dotted path of the offending field, when there is one.
     pub fn field(&self) -> Option<&str> {
         match self {
-            ScenarioError::Io { .. } => None,
+            ScenarioError::Io { .. } | ScenarioError::Syntax { .. } => None,
             ScenarioError::Parse { field, .. } => Some(field),
             ScenarioError::Invalid(e) => Some(&e.field),
         }
@@ -253,7 +263,10 @@ impl Scenario {
 
     /// Parses and validates TOML.
     pub fn from_toml_str(s: &str) -> Result<Scenario, ScenarioError> {
-        let sc: Scenario = toml::from_str(s).map_err(|e| parse_error(s, &e))?;
+        let sc: Scenario = crate::toml_path::from_str(s).map_err(|e| match e {
+            TomlError::Syntax { line, column, message } => ScenarioError::Syntax { line, column, message },
+            TomlError::Field { field, message } => ScenarioError::Parse { field, message },
+        })?;
         sc.validate()?;
         Ok(sc)
     }
@@ -351,102 +364,4 @@ impl Scenario {
         }
         Ok(())
     }
-}
-
-/// Turns a TOML error into a [`ScenarioError::Parse`] with the dotted path of the key,
-/// located from the error's byte span: the table headers and array-of-tables counters
-/// above the key, plus the key itself (and the inline table holding it, if any).
-fn parse_error(src: &str, e: &toml::de::Error) -> ScenarioError {
-    let message = e.message().trim().to_string();
-    let named = message.split('`').nth(1).map(str::to_string);
-    let field = match e.span() {
-        None => named.unwrap_or_default(),
-        Some(span) => {
-            let start = span.start.min(src.len());
-            let end = span.end.clamp(start, src.len());
-            // Where the offending key is written: for unknown keys the span covers the
-            // whole table (or array of tables), so search it for `key =`.
-            let unknown = message.starts_with("unknown field");
-            let found = match (&named, unknown) {
-                (Some(k), true) => {
-                    find_key(&src[start..end], k).or_else(|| find_key(&src[start..], k)).map(|o| o + start)
-                }
-                _ => None,
-            };
-            // Unknown enum variants (`kind = "orbit"`): locate the quoted value instead.
-            let by_value = match (&named, message.starts_with("unknown variant")) {
-                (Some(v), true) => {
-                    let q = format!("\"{v}\"");
-                    src[start..end].find(&q).or_else(|| src[start..].find(&q)).map(|o| o + start)
-                }
-                _ => None,
-            };
-            let at = found.or(by_value).unwrap_or(start);
-            let header = header_at(&src[..at]);
-            let line_start = src[..at].rfind('\n').map_or(0, |i| i + 1);
-            let line = src[line_start..].lines().next().unwrap_or("");
-            let lead = line.split('=').next().map(str::trim).filter(|k| !k.is_empty() && !k.starts_with('['));
-            let mut parts: Vec<String> = Vec::new();
-            if !header.is_empty() {
-                parts.push(header);
-            }
-            match (found.is_some(), lead, &named) {
-                (true, Some(l), Some(k)) if l != k => {
-                    parts.push(l.to_string());
-                    parts.push(k.clone());
-                }
-                (true, _, Some(k)) => parts.push(k.clone()),
-                (false, Some(l), _) => parts.push(l.to_string()),
-                (false, None, Some(k)) if message.starts_with("missing field") => parts.push(k.clone()),
-                _ => {}
-            }
-            parts.join(".")
-        }
-    };
-    ScenarioError::Parse { field, message }
-}
-
-/// Byte offset of the line in `text` that assigns `key` (`key =`, possibly inside an
-/// inline table).
-fn find_key(text: &str, key: &str) -> Option<usize> {
-    let mut off = 0;
-    for line in text.split_inclusive('\n') {
-        let mut from = 0;
-        while let Some(i) = line[from..].find(key) {
-            let i = from + i;
-            let before = line[..i].chars().next_back();
-            let ok_before = before.is_none_or(|c| c == ' ' || c == '{' || c == ',' || c == '\t');
-            let ok_after = line[i + key.len()..].trim_start().starts_with('=');
-            if ok_before && ok_after {
-                return Some(off + i);
-            }
-            from = i + key.len();
-        }
-        off += line.len();
-    }
-    None
-}
-
-/// The dotted table path in effect at the end of `upto` (`obstacles[2]`, `sensors`, ...).
-fn header_at(upto: &str) -> String {
-    let mut header = String::new();
-    let mut counts: std::collections::HashMap<String, usize> = Default::default();
-    for line in upto.lines() {
-        let l = line.trim();
-        if let Some(h) = l.strip_prefix("[[").and_then(|r| r.split("]]").next()) {
-            let h = h.trim().to_string();
-            let n = counts.entry(h.clone()).or_insert(0);
-            header = format!("{h}[{n}]");
-            *n += 1;
-        } else if let Some(h) = l.strip_prefix('[').and_then(|r| r.split(']').next()) {
-            // A sub-table of the latest array element keeps its index.
-            let h = h.trim();
-            let (base, rest) = h.split_once('.').unwrap_or((h, ""));
-            header = match counts.get(base) {
-                Some(n) if !rest.is_empty() => format!("{base}[{}].{rest}", n - 1),
-                _ => h.to_string(),
-            };
-        }
-    }
-    header
 }

@@ -147,7 +147,7 @@ pub struct Trace {
 #[derive(Debug, thiserror::Error)]
 pub enum TraceError {
     /// I/O error on the file.
-    #[error("trace `{path}`: {source}")]
+    #[error("trace `{path}`")]
     Io {
         /// File path.
         path: PathBuf,
@@ -258,4 +258,20 @@ pub fn read_trace(path: &Path) -> Result<Trace, TraceError> {
         message: "missing header line".into(),
     })?;
     Ok(Trace { header, steps, outcome })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Regression: the OS error was both the source and part of the message, so every
+    /// error chain printed it twice.
+    #[test]
+    fn an_io_error_is_reported_once_in_the_chain() {
+        let e = read_trace(Path::new("/nonexistent-dir/trace.jsonl")).unwrap_err();
+        let os = std::error::Error::source(&e).expect("the io::Error is the source").to_string();
+        let chain = format!("{e}: {os}");
+        assert_eq!(chain.matches(&os).count(), 1, "{chain}");
+        assert!(e.to_string().contains("/nonexistent-dir/trace.jsonl"), "{e}");
+    }
 }

@@ -121,7 +121,7 @@ fn malformed_files_are_errors_not_panics() {
     ] {
         assert!(matches!(
             Scenario::from_toml_str(src),
-            Err(ScenarioError::Parse { .. } | ScenarioError::Invalid(_))
+            Err(ScenarioError::Parse { .. } | ScenarioError::Syntax { .. } | ScenarioError::Invalid(_))
         ));
     }
     let f = field_of(&GOOD.replace("kind = \"pendulum\"", "kind = \"orbit\""));
@@ -171,4 +171,50 @@ fn documented_example_parses() {
     let sc = Scenario::from_toml_str(&doc[start..end]).unwrap();
     assert_eq!(sc.obstacles.len(), 4);
     assert_eq!(sc.sensors.beams[0].mount_x, 0.03);
+}
+
+/// Regression: a string where an obstacle's number belongs was reported as `targets[0]`
+/// (or with an empty field); an internally tagged table's span covers the whole array.
+#[test]
+fn a_bad_obstacle_value_names_the_obstacle_key() {
+    let f = field_of(&GOOD.replace("x = -1.0\ny = 2.0", "x = -1.0\ny = \"two\""));
+    assert_eq!(f, "obstacles[3].y");
+    let inline = "workspace = { x_min = -5.0, x_max = 5.0, y_min = -5.0, y_max = 5.0 }\n\
+                  start = { x = 0.0, y = 0.0 }\ntargets = [{ x = 4.0, y = 0.0 }]\n\
+                  obstacles = [{ shape = \"cylinder\", x = 1.0, y = 1.0 }, \
+                  { shape = \"cylinder\", x = 1.0, y = false }]\n";
+    assert_eq!(field_of(inline), "obstacles[1].y");
+}
+
+/// Regression: a missing `workspace` was reported as `name`.
+#[test]
+fn a_missing_table_is_named() {
+    let src = "name = \"w\"\nstart = { x = 0.0, y = 0.0 }\ntargets = [{ x = 4.0, y = 0.0 }]\n";
+    assert_eq!(field_of(src), "workspace");
+    let src = "workspace = { x_min = -5.0, x_max = 5.0, y_min = -5.0 }\n";
+    assert_eq!(field_of(src), "workspace.y_max");
+}
+
+#[test]
+fn syntax_errors_carry_line_and_column() {
+    let src = "name = \"w\"\nstart = { x = 0.0, y = 0.0\ntargets = []\n";
+    match Scenario::from_toml_str(src) {
+        Err(e @ ScenarioError::Syntax { .. }) => {
+            let ScenarioError::Syntax { line, column, .. } = e else { unreachable!() };
+            assert_eq!((line, column), (2, 27), "{e}");
+            assert!(e.to_string().contains("line 2, column 27"), "{e}");
+        }
+        other => panic!("expected a syntax error, got {other:?}"),
+    }
+}
+
+/// Regression: an amplitude of 5e-324 passed (> 0) and the obstacle's position was NaN.
+#[test]
+fn a_vanishing_pendulum_amplitude_is_rejected_with_its_range() {
+    let src = GOOD.replace("amplitude = 0.8", "amplitude = 5e-324");
+    let e = Scenario::from_toml_str(&src).unwrap_err();
+    assert_eq!(e.field(), Some("obstacles[3].motion.amplitude"));
+    assert!(e.to_string().contains("[0.001, 100]"), "{e}");
+    let ok = Scenario::from_toml_str(&GOOD.replace("amplitude = 0.8", "amplitude = 0.001")).unwrap();
+    assert!(ok.obstacles[3].position_at(1.3).x.is_finite());
 }
