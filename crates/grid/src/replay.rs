@@ -9,9 +9,13 @@
 //! - step lines: `t, x, y, yaw, ranges` (array, `null` = no return), optional `dynamic[]`
 //!   (`x, y, radius`) and `z, u, r_cmd, r` (unused here).
 //! - an outcome line (`"type": "outcome"` or an `outcome` key) is skipped.
+//!
+//! [`replay`] steps a map through a parsed trace and writes G and g of the chosen steps.
 
 use crate::types::BeamSample;
+use crate::{npy, GridConfig, GridError, GridMap};
 use serde_json::Value;
+use std::path::{Path, PathBuf};
 
 /// A cylinder obstacle (world, metres).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -227,4 +231,115 @@ impl Trace {
     pub fn target_xy(&self) -> Option<(f64, f64)> {
         self.header.target.map(|t| (t.x, t.y))
     }
+}
+
+/// Which steps of a replay are written: every `every`-th (0 = none) and the listed ones.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct StepSelection {
+    /// Write every k-th step (0-based step index; 0 = only `steps`).
+    pub every: usize,
+    /// Also write these step indices.
+    pub steps: Vec<usize>,
+}
+
+impl StepSelection {
+    /// Whether step `k` is written.
+    pub fn contains(&self, k: usize) -> bool {
+        (self.every > 0 && k % self.every == 0) || self.steps.contains(&k)
+    }
+}
+
+/// One written step of a replay, handed to the caller (e.g. to draw a panel).
+#[derive(Debug)]
+pub struct ReplayFrame<'a> {
+    /// 0-based step index.
+    pub index: usize,
+    /// The trace's step line.
+    pub step: &'a TraceStep,
+    /// Positions (x, y) of every step so far, this one included (m).
+    pub path: &'a [(f64, f64)],
+    /// G, n x n row-major (see [`GridMap::full_grid`]).
+    pub grid: &'a [f32],
+    /// The map after this step (g is `map.features()`).
+    pub map: &'a GridMap,
+}
+
+/// Why a replay failed.
+#[derive(Debug)]
+pub enum ReplayRunError {
+    /// The trace has no step lines.
+    NoSteps,
+    /// The grid configuration is invalid.
+    Grid(GridError),
+    /// An NPY file could not be written.
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+}
+
+impl std::fmt::Display for ReplayRunError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReplayRunError::NoSteps => write!(f, "the trace has no step lines"),
+            ReplayRunError::Grid(e) => write!(f, "{e}"),
+            ReplayRunError::Io { path, .. } => write!(f, "writing {}", path.display()),
+        }
+    }
+}
+
+impl std::error::Error for ReplayRunError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            ReplayRunError::Io { source, .. } => Some(source),
+            _ => None,
+        }
+    }
+}
+
+/// Rebuilds the grid map from `trace`: reset at the first step's pose, stepped once per
+/// step line. For each selected step it writes `G_{k:06}.npy` (n x n) and `g_{k:06}.npy`
+/// (m x m) to `out` (which must exist) and then calls `on_frame`. Returns the number of
+/// steps written.
+pub fn replay<E: From<ReplayRunError>>(
+    trace: &Trace,
+    cfg: GridConfig,
+    select: &StepSelection,
+    out: &Path,
+    mut on_frame: impl FnMut(&ReplayFrame<'_>) -> Result<(), E>,
+) -> Result<usize, E> {
+    if trace.steps.is_empty() {
+        return Err(ReplayRunError::NoSteps.into());
+    }
+    let (n, m) = (cfg.n, cfg.reduce_to);
+    let mut map = GridMap::new(cfg).map_err(ReplayRunError::Grid)?;
+    let mut grid = vec![0.0f32; n * n];
+    let mut beams =
+        vec![BeamSample { angle: 0.0, mount_x: 0.0, mount_y: 0.0, range: None }; trace.header.beams.len()];
+    let mut path = Vec::with_capacity(trace.steps.len());
+    let target = trace.target_xy();
+    let mut written = 0;
+    for (k, s) in trace.steps.iter().enumerate() {
+        if k == 0 {
+            map.reset(s.x, s.y, s.yaw);
+        }
+        trace.beams_at(k, &mut beams);
+        map.step(s.x, s.y, s.yaw, &beams, target);
+        path.push((s.x, s.y));
+        if !select.contains(k) {
+            continue;
+        }
+        map.full_grid(&mut grid);
+        let write = |name: String, data: &[f32], side: usize| {
+            let p = out.join(name);
+            npy::write_f32(&p, data, &[side, side]).map_err(|source| ReplayRunError::Io { path: p, source })
+        };
+        write(format!("G_{k:06}.npy"), &grid, n)?;
+        write(format!("g_{k:06}.npy"), map.features(), m)?;
+        on_frame(&ReplayFrame { index: k, step: s, path: &path, grid: &grid, map: &map })?;
+        written += 1;
+    }
+    Ok(written)
 }

@@ -101,3 +101,39 @@ fn npy_write_is_atomic_and_readable() {
     assert!(leftovers.is_empty());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `replay` writes exactly the chosen steps, and what it writes is the map stepped by hand.
+#[test]
+fn replay_writes_the_selected_steps_as_stepped_by_hand() {
+    let tr = replay::parse_trace(FIXTURE).unwrap();
+    let dir = std::env::temp_dir().join(format!("trinav-grid-replay-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let select = replay::StepSelection { every: 20, steps: vec![25] };
+    let mut seen = Vec::new();
+    let written = replay::replay::<replay::ReplayRunError>(&tr, GridConfig::default(), &select, &dir, |f| {
+        assert_eq!(f.path.len(), f.index + 1);
+        seen.push((f.index, f.map.features().to_vec()));
+        Ok(())
+    })
+    .unwrap();
+    assert_eq!(written, 3);
+    assert_eq!(seen.iter().map(|s| s.0).collect::<Vec<_>>(), vec![0, 20, 25]);
+    let mut map = GridMap::new(GridConfig::default()).unwrap();
+    let mut beams = vec![BeamSample { angle: 0.0, mount_x: 0.0, mount_y: 0.0, range: None }; 3];
+    for (k, s) in tr.steps.iter().enumerate().take(26) {
+        if k == 0 {
+            map.reset(s.x, s.y, s.yaw);
+        }
+        tr.beams_at(k, &mut beams);
+        map.step(s.x, s.y, s.yaw, &beams, tr.target_xy());
+    }
+    assert_eq!(seen[2].1, map.features());
+    let g = std::fs::read(dir.join("g_000025.npy")).unwrap();
+    assert_eq!(g, npy::encode_f32(map.features(), &[8, 8]).unwrap());
+    assert!(dir.join("G_000020.npy").exists() && !dir.join("G_000010.npy").exists());
+    let empty = replay::Trace { steps: Vec::new(), ..tr };
+    let r =
+        replay::replay::<replay::ReplayRunError>(&empty, GridConfig::default(), &select, &dir, |_| Ok(()));
+    assert!(matches!(r, Err(replay::ReplayRunError::NoSteps)));
+    let _ = std::fs::remove_dir_all(&dir);
+}
