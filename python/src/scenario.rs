@@ -96,11 +96,12 @@ impl PyScenario {
     }
 
     /// Renders the world at t = 0 (obstacles, movement ranges, start, targets) and the
-    /// given trajectories (label -> sequence of (x, y)) to a PNG `width` pixels wide.
+    /// given trajectories (label -> sequence of (x, y)) to a PNG `width` pixels wide, and an
+    /// SVG beside it.
     #[pyo3(signature = (path, width = 800, trajectories = None))]
     fn render(&self, path: PathBuf, width: u32, trajectories: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
-        if !(64..=8192).contains(&width) {
-            return Err(PyValueError::new_err(format!("width must be in [64, 8192] pixels, got {width}")));
+        if !(200..=8192).contains(&width) {
+            return Err(PyValueError::new_err(format!("width must be in [200, 8192] pixels, got {width}")));
         }
         let mut trajs = Vec::new();
         if let Some(d) = trajectories {
@@ -109,12 +110,14 @@ impl PyScenario {
                 let points: Vec<(f64, f64)> = v.extract().map_err(|_| {
                     PyValueError::new_err(format!("trajectory `{label}` must be a sequence of (x, y) pairs"))
                 })?;
-                trajs.push(trinav_viz::scene::SceneTrajectory { label, points });
+                trajs.push(trinav_viz::trajectories::Trajectory::of_points(label, &points));
             }
         }
-        let scene = trinav_eval::reproduce::figures::scene_of(&self.inner, trajs);
+        let world = trinav_viz::convert::world_of(&self.inner, 0.0);
         crate::guard("Scenario.render", || {
-            trinav_viz::scene::render_png(&scene, &path, width).map_err(crate::value_err)
+            trinav_viz::trajectories::write_world(&world, &trajs, &self.inner.name, width, &path)
+                .map(|_| ())
+                .map_err(crate::value_err)
         })
     }
 

@@ -1,10 +1,10 @@
 //! `trinav grid`: rebuild the behavior grid map from a JSON Lines trace and write, for the
 //! chosen steps, G and g as NPY files and PNG panels (environment | G | g).
 
-use anyhow::{bail, Context};
+use anyhow::Context;
 use std::path::PathBuf;
-use trinav_grid::{npy, replay, BeamSample, GridConfig, GridMap, GridMode};
-use trinav_viz::grid_panel::{render_grid_panel, GridPanel, PanelCircle, PanelEnv, PanelWall};
+use trinav_grid::{replay, GridConfig, GridMode};
+use trinav_viz::grid_panel::write_grid_panel;
 
 /// Arguments of `trinav grid`.
 #[derive(clap::Args)]
@@ -27,7 +27,7 @@ pub struct Args {
     /// Override the configuration's mode.
     #[arg(long, value_parser = ["faithful", "fast"])]
     pub mode: Option<String>,
-    /// Skip the PNG panels (NPY only).
+    /// Skip the panels (NPY only).
     #[arg(long)]
     pub no_png: bool,
 }
@@ -49,80 +49,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let text =
         std::fs::read_to_string(&args.trace).with_context(|| format!("reading {}", args.trace.display()))?;
     let trace = replay::parse_trace(&text).with_context(|| format!("trace {}", args.trace.display()))?;
-    if trace.steps.is_empty() {
-        bail!("trace {} has no step lines", args.trace.display());
-    }
     std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
-    let mut map = GridMap::new(cfg.clone())?;
-    let (n, m) = (cfg.n, cfg.reduce_to);
-    let mut g = vec![0.0f32; n * n];
-    let mut beams =
-        vec![BeamSample { angle: 0.0, mount_x: 0.0, mount_y: 0.0, range: None }; trace.header.beams.len()];
-    let mut path = Vec::with_capacity(trace.steps.len());
-    let target = trace.target_xy();
-    let mut written = 0usize;
-    for (k, s) in trace.steps.iter().enumerate() {
-        if k == 0 {
-            map.reset(s.x, s.y, s.yaw);
-        }
-        trace.beams_at(k, &mut beams);
-        map.step(s.x, s.y, s.yaw, &beams, target);
-        path.push((s.x, s.y));
-        let chosen = (args.every > 0 && k % args.every == 0) || args.steps.contains(&k);
-        if !chosen {
-            continue;
-        }
-        map.full_grid(&mut g);
-        npy::write_f32(&args.out.join(format!("G_{k:06}.npy")), &g, &[n, n])?;
-        npy::write_f32(&args.out.join(format!("g_{k:06}.npy")), map.features(), &[m, m])?;
+    let select = replay::StepSelection { every: args.every, steps: args.steps.clone() };
+    let mode = format!("{:?}", cfg.mode);
+    let written = replay::replay(&trace, cfg, &select, &args.out, |f| -> anyhow::Result<()> {
         if !args.no_png {
-            let h = &trace.header;
-            let mut circles: Vec<PanelCircle> = h
-                .circles
-                .iter()
-                .map(|c| PanelCircle { x: c.x, y: c.y, radius: c.radius, dynamic: false })
-                .collect();
-            circles.extend(s.dynamic.iter().map(|c| PanelCircle {
-                x: c.x,
-                y: c.y,
-                radius: c.radius,
-                dynamic: true,
-            }));
-            let env = PanelEnv {
-                bounds: h.workspace,
-                circles,
-                walls: h
-                    .walls
-                    .iter()
-                    .map(|w| PanelWall { x1: w.x1, y1: w.y1, x2: w.x2, y2: w.y2, thickness: w.thickness })
-                    .collect(),
-                target: h.target.map(|t| (t.x, t.y, t.radius)),
-                start: h.start.or(Some(path[0])),
-                path: path.clone(),
-                pose: (s.x, s.y, s.yaw),
-                grid_coverage_m: cfg.coverage_m,
-            };
-            let st = map.stats();
-            let panel = GridPanel {
-                title: format!(
-                    "step {k}  t = {:.1} s   min(G) = {:.2}  max(G) = {:.2}  ({:?})",
-                    s.t, st.min, st.max, cfg.mode
-                ),
-                n,
-                grid: &g,
-                m,
-                features: map.features(),
-                env: Some(env),
-            };
-            render_grid_panel(&panel, &args.out.join(format!("step_{k:06}.png")))?;
+            let panel = trinav_viz::convert::replay_panel(&trace, f, &mode);
+            write_grid_panel(&panel, &args.out.join(format!("step_{:06}", f.index)))?;
         }
-        written += 1;
-    }
+        Ok(())
+    })
+    .with_context(|| format!("replaying {}", args.trace.display()))?;
     println!(
         "replayed {} steps of {}; wrote {written} step(s) (G_*.npy, g_*.npy{}) to {}",
         trace.steps.len(),
         args.trace.display(),
-        if args.no_png { "" } else { ", step_*.png" },
+        if args.no_png { "" } else { ", step_*.png, step_*.svg" },
         args.out.display()
     );
     Ok(())

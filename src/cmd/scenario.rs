@@ -16,7 +16,7 @@ pub struct Args {
     /// Write the scenario as TOML here (default: print to stdout unless --render is given).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Render the world to this PNG.
+    /// Render the world to this PNG (and an SVG beside it).
     #[arg(long)]
     pub render: Option<PathBuf>,
     /// Width of the rendered PNG (pixels).
@@ -34,11 +34,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         print!("{}", sc.to_toml_string());
     }
     if let Some(png) = &args.render {
-        trinav_viz::scene::render_png(&scene_of(&sc, Vec::new()), png, args.width)?;
-        eprintln!("rendered {}", png.display());
+        let world = trinav_viz::convert::world_of(&sc, 0.0);
+        let files = trinav_viz::trajectories::write_world(&world, &[], &sc.name, args.width, png)?;
+        eprintln!("rendered {} and {}", files.png.display(), files.svg.display());
     }
     Ok(())
 }
-
-/// The render data of a scenario (shared with `trinav reproduce`).
-pub use trinav_eval::reproduce::figures::scene_of;

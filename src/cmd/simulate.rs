@@ -39,7 +39,7 @@ pub struct Args {
     /// Write the trace (JSON Lines, docs/trace-format.md) here.
     #[arg(long)]
     pub trace: Option<PathBuf>,
-    /// Render the world with the flown trajectory to this PNG.
+    /// Render the world with the flown trajectory to this PNG (and an SVG beside it).
     #[arg(long)]
     pub render: Option<PathBuf>,
     /// Print the outcome as JSON instead of text.
@@ -72,14 +72,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         write_trace(p, &header, &s).with_context(|| format!("writing trace {}", p.display()))?;
     }
     if let Some(png) = &args.render {
-        let traj = trinav_viz::scene::SceneTrajectory { label: planner.name(), points: s.positions() };
-        let mut scene = super::scenario::scene_of(&sc, vec![traj]);
-        scene.targets = vec![trinav_viz::scene::SceneCircle {
-            x: sim.target().x,
-            y: sim.target().y,
-            radius: sim.target_radius(),
-        }];
-        trinav_viz::scene::render_png(&scene, png, 800)?;
+        let mut world = trinav_viz::convert::world_of(&sc, 0.0);
+        world.targets = vec![world.targets[sim.target_index()]];
+        let traj = trinav_viz::trajectories::Trajectory::of_points(planner.name(), &s.positions());
+        trinav_viz::trajectories::write_world(&world, &[traj], &sc.name, 800, png)?;
     }
     let clear: Vec<f64> = s.records.iter().filter_map(|r| r.clearance_centre).collect();
     let mean_clear = (!clear.is_empty()).then(|| clear.iter().sum::<f64>() / clear.len() as f64);

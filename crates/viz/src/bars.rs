@@ -6,9 +6,9 @@
 //! absolute bounds (`low`, `high`) in the value's unit, so asymmetric intervals such as
 //! Wilson's draw as they are.
 
-use crate::trajectories::FigureFiles;
-use crate::VizError;
-use plotters::coord::Shift;
+use crate::figure::{self, Area, Figure};
+use crate::legend::{self, LegendItem, Mark};
+use crate::{DrawError, FigureFiles, VizError};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
@@ -182,52 +182,53 @@ fn y_range(chart: &BarChart, cfg: &BarConfig) -> (f64, f64) {
     (lo, hi)
 }
 
-fn draw<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
-    chart: &BarChart,
-    cfg: &BarConfig,
-) -> Result<(), VizError>
+struct BarFigure<'a> {
+    chart: &'a BarChart,
+    cfg: &'a BarConfig,
+}
+
+impl Figure for BarFigure<'_> {
+    fn validate(&self) -> Result<(), VizError> {
+        validate(self.chart, self.cfg)
+    }
+
+    fn size(&self) -> (u32, u32) {
+        (self.cfg.width, self.cfg.height)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &Area<DB>) -> Result<(), DrawError>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw(root, self.chart, self.cfg)
+    }
+}
+
+fn draw<DB: DrawingBackend>(root: &Area<DB>, chart: &BarChart, cfg: &BarConfig) -> Result<(), DrawError>
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(VizError::draw)?;
     let (y0, y1) = y_range(chart, cfg);
     let n_groups = chart.groups.len();
     let n_series = chart.series.len();
-    let body = root.titled(&chart.title, ("sans-serif", 22)).map_err(VizError::draw)?;
-
-    // Legend as rows of (swatch, name) above the plot, so it never hides a bar.
-    let font = ("sans-serif", 14).into_font().color(&BLACK).pos(Pos::new(HPos::Left, VPos::Center));
+    let body = root.titled(&chart.title, ("sans-serif", 22)).map_err(DrawError::of)?;
+    // Legend rows above the plot, so it never hides a bar.
+    let items: Vec<LegendItem> = chart
+        .series
+        .iter()
+        .enumerate()
+        .map(|(i, s)| LegendItem::new(s.name.clone(), Mark::Box(COLORS[i % COLORS.len()])))
+        .collect();
     let (w, _) = body.dim_in_pixel();
-    let mut placed = Vec::with_capacity(n_series);
-    let (mut x, mut row) = (70i32, 0i32);
-    for s in &chart.series {
-        let (tw, _) = body.estimate_text_size(&s.name, &font).map_err(VizError::draw)?;
-        let item = 14 + 6 + tw as i32 + 18;
-        if x + item > w as i32 - 10 && x > 70 {
-            x = 70;
-            row += 1;
-        }
-        placed.push((x, row));
-        x += item;
-    }
-    let legend_h = (row as u32 + 1) * 22 + 6;
-    let (legend, plot) = body.split_vertically(legend_h);
-    for (i, (s, &(x, row))) in chart.series.iter().zip(&placed).enumerate() {
-        let color = COLORS[i % COLORS.len()];
-        let yc = 11 + row * 22;
-        legend
-            .draw(&Rectangle::new([(x, yc - 6), (x + 14, yc + 6)], color.filled()))
-            .map_err(VizError::draw)?;
-        legend.draw(&Text::new(s.name.clone(), (x + 20, yc), font.clone())).map_err(VizError::draw)?;
-    }
+    let (strip, plot) = body.split_vertically(legend::height(&items, w, 14));
+    legend::draw(&strip, &items, 14)?;
 
     let mut ctx = ChartBuilder::on(&plot)
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(60)
         .build_cartesian_2d(0.0..n_groups as f64, y0..y1)
-        .map_err(VizError::draw)?;
+        .map_err(DrawError::of)?;
     ctx.configure_mesh()
         .disable_x_mesh()
         .light_line_style(RGBColor(235, 235, 235))
@@ -236,7 +237,7 @@ where
         .y_desc(chart.y_label.as_str())
         .label_style(("sans-serif", 14))
         .draw()
-        .map_err(VizError::draw)?;
+        .map_err(DrawError::of)?;
 
     // Bars fill 80 % of each group's width.
     let slot = 0.8 / n_series as f64;
@@ -249,7 +250,7 @@ where
                 Rectangle::new([(x0, base), (x0 + 0.9 * slot, v)], color.filled())
             })
         });
-        ctx.draw_series(bars).map_err(VizError::draw)?;
+        ctx.draw_series(bars).map_err(DrawError::of)?;
         let whiskers = s.whiskers.iter().enumerate().filter_map(|(g, w)| {
             w.map(|w| {
                 let xc = g as f64 + 0.1 + (i as f64 + 0.45) * slot;
@@ -267,7 +268,7 @@ where
                 )
             })
         });
-        ctx.draw_series(whiskers).map_err(VizError::draw)?;
+        ctx.draw_series(whiskers).map_err(DrawError::of)?;
     }
 
     // Group names under the axis, centred on each group (drawn on the root, outside the
@@ -275,7 +276,7 @@ where
     let font = ("sans-serif", 15).into_font().color(&BLACK).pos(Pos::new(HPos::Center, VPos::Top));
     for (g, name) in chart.groups.iter().enumerate() {
         let (px, py) = ctx.backend_coord(&(g as f64 + 0.5, y0));
-        root.draw(&Text::new(name.clone(), (px, py + 8), font.clone())).map_err(VizError::draw)?;
+        root.draw(&Text::new(name.clone(), (px, py + 8), font.clone())).map_err(DrawError::of)?;
     }
 
     Ok(())
@@ -284,20 +285,7 @@ where
 /// Writes `<out_stem>.png` and `<out_stem>.svg`. The parent directory must exist. Invalid
 /// input gives [`VizError::Input`] naming the field; nothing is written then.
 pub fn write_bars(chart: &BarChart, cfg: &BarConfig, out_stem: &Path) -> Result<FigureFiles, VizError> {
-    validate(chart, cfg)?;
-    crate::fonts::ensure();
-    let files = FigureFiles { png: out_stem.with_extension("png"), svg: out_stem.with_extension("svg") };
-    {
-        let root = BitMapBackend::new(&files.png, (cfg.width, cfg.height)).into_drawing_area();
-        draw(root.clone(), chart, cfg)?;
-        root.present().map_err(VizError::draw)?;
-    }
-    {
-        let root = SVGBackend::new(&files.svg, (cfg.width, cfg.height)).into_drawing_area();
-        draw(root.clone(), chart, cfg)?;
-        root.present().map_err(VizError::draw)?;
-    }
-    Ok(files)
+    figure::write(&BarFigure { chart, cfg }, out_stem)
 }
 
 #[cfg(test)]

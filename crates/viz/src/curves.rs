@@ -1,12 +1,13 @@
 //! Training curves: a grid of line panels (e.g. losses, episode return, evaluation)
-//! from plain data, written as PNG or SVG (chosen by the file extension).
+//! from plain data, written as PNG and SVG. Step counts are labelled `500k`, `1M`,
+//! `1.5M`; the panels keep a right margin so the last label is not clipped.
 
 use std::path::Path;
 
-use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::VizError;
+use crate::figure::{self, Area, Figure};
+use crate::{DrawError, FigureFiles, VizError};
 
 /// One line: `(x, y)` points; non-finite points are skipped.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -47,32 +48,59 @@ const PALETTE: [RGBColor; 5] = [
     RGBColor(148, 103, 189),
 ];
 
-/// Draws `fig` to `path` (`.svg` gives SVG, anything else PNG), 1200 px wide.
-pub fn draw_curves(fig: &CurvesFigure, path: &Path) -> Result<(), VizError> {
-    if fig.panels.is_empty() {
-        return Err(VizError::Input { field: "panels".into(), message: "no panels to draw".into() });
-    }
-    crate::fonts::ensure();
-    let rows = fig.panels.len().div_ceil(2) as u32;
-    let size = (1200u32, 60 + 300 * rows);
-    let svg = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("svg"));
-    if svg {
-        let root = SVGBackend::new(path, size).into_drawing_area();
-        draw_on(&root, fig)?;
-        root.present().map_err(VizError::draw)
+/// A tick label: `1.5M`, `500k`, `12`, `0.25` (at most 3 significant digits, no
+/// trailing zeros).
+pub fn tick_label(v: f64) -> String {
+    let trim = |s: String| {
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    };
+    let a = v.abs();
+    if a >= 1e6 {
+        format!("{}M", trim(format!("{:.2}", v / 1e6)))
+    } else if a >= 1e3 {
+        format!("{}k", trim(format!("{:.1}", v / 1e3)))
+    } else if a == 0.0 || a >= 100.0 {
+        format!("{v:.0}")
     } else {
-        let root = BitMapBackend::new(path, size).into_drawing_area();
-        draw_on(&root, fig)?;
-        root.present().map_err(VizError::draw)
+        let digits = (2 - a.log10().floor() as i32).clamp(0, 6) as usize;
+        trim(format!("{v:.digits$}"))
     }
 }
 
-fn draw_on<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &CurvesFigure) -> Result<(), VizError>
+impl Figure for CurvesFigure {
+    fn validate(&self) -> Result<(), VizError> {
+        if self.panels.is_empty() {
+            return Err(VizError::input("panels", "no panels to draw"));
+        }
+        Ok(())
+    }
+
+    fn size(&self) -> (u32, u32) {
+        (1200, 60 + 300 * self.panels.len().div_ceil(2) as u32)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &Area<DB>) -> Result<(), DrawError>
+    where
+        DB::ErrorType: 'static,
+    {
+        draw_on(root, self)
+    }
+}
+
+/// Writes `<stem>.png` and `<stem>.svg`, 1200 px wide, two panels per row.
+pub fn write_curves(fig: &CurvesFigure, stem: &Path) -> Result<FigureFiles, VizError> {
+    figure::write(fig, stem)
+}
+
+fn draw_on<DB: DrawingBackend>(root: &Area<DB>, fig: &CurvesFigure) -> Result<(), DrawError>
 where
     DB::ErrorType: 'static,
 {
-    root.fill(&WHITE).map_err(VizError::draw)?;
-    let root = root.titled(&fig.title, ("sans-serif", 24)).map_err(VizError::draw)?;
+    let root = root.titled(&fig.title, ("sans-serif", 24)).map_err(DrawError::of)?;
     let rows = fig.panels.len().div_ceil(2);
     let areas = root.split_evenly((rows, 2));
     for (panel, area) in fig.panels.iter().zip(areas.iter()) {
@@ -89,7 +117,7 @@ where
         }
         if !x0.is_finite() {
             // Nothing to draw: leave the panel with its title only.
-            area.titled(&format!("{} (no data)", panel.title), ("sans-serif", 16)).map_err(VizError::draw)?;
+            area.titled(&format!("{} (no data)", panel.title), ("sans-serif", 16)).map_err(DrawError::of)?;
             continue;
         }
         if x1 <= x0 {
@@ -104,26 +132,29 @@ where
         let mut chart = ChartBuilder::on(area)
             .caption(&panel.title, ("sans-serif", 16))
             .margin(10)
-            .x_label_area_size(35)
-            .y_label_area_size(60)
+            .margin_right(30)
+            .x_label_area_size(38)
+            .y_label_area_size(62)
             .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
-            .map_err(VizError::draw)?;
+            .map_err(DrawError::of)?;
         chart
             .configure_mesh()
             .x_desc(&fig.x_label)
             .y_desc(&panel.y_label)
             .x_labels(6)
             .y_labels(6)
+            .x_label_formatter(&|v| tick_label(*v))
+            .y_label_formatter(&|v| tick_label(*v))
             .label_style(("sans-serif", 12))
             .draw()
-            .map_err(VizError::draw)?;
+            .map_err(DrawError::of)?;
         for (k, s) in panel.series.iter().enumerate() {
             let color = PALETTE[k % PALETTE.len()];
             let line: Vec<(f64, f64)> =
                 s.points.iter().copied().filter(|p| p.0.is_finite() && p.1.is_finite()).collect();
             let drawn = chart
                 .draw_series(LineSeries::new(line.clone(), color.stroke_width(2)))
-                .map_err(VizError::draw)?;
+                .map_err(DrawError::of)?;
             if !s.label.is_empty() {
                 drawn
                     .label(&s.label)
@@ -132,7 +163,7 @@ where
             if line.len() < 30 {
                 chart
                     .draw_series(line.iter().map(|&p| Circle::new(p, 3, color.filled())))
-                    .map_err(VizError::draw)?;
+                    .map_err(DrawError::of)?;
             }
         }
         if panel.series.iter().any(|s| !s.label.is_empty()) && panel.series.len() > 1 {
@@ -142,7 +173,7 @@ where
                 .border_style(BLACK)
                 .label_font(("sans-serif", 12))
                 .draw()
-                .map_err(VizError::draw)?;
+                .map_err(DrawError::of)?;
         }
     }
     Ok(())
@@ -179,11 +210,23 @@ mod tests {
         };
         let dir = std::env::temp_dir().join(format!("trinav-viz-curves-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        for name in ["c.png", "c.svg"] {
-            let p = dir.join(name);
-            draw_curves(&fig, &p).unwrap();
+        let files = write_curves(&fig, &dir.join("c")).unwrap();
+        for p in [files.png, files.svg] {
             assert!(std::fs::metadata(&p).unwrap().len() > 1000);
         }
-        assert!(draw_curves(&CurvesFigure::default(), &dir.join("x.png")).is_err());
+        assert!(write_curves(&CurvesFigure::default(), &dir.join("x")).is_err());
+    }
+
+    /// Regression: step ticks printed as "1000000.0" and ran off the panel's edge.
+    #[test]
+    fn tick_labels_are_short() {
+        for (v, s) in
+            [(1e6, "1M"), (1.5e6, "1.5M"), (5e5, "500k"), (2.5e3, "2.5k"), (0.0, "0"), (120.0, "120")]
+        {
+            assert_eq!(tick_label(v), s);
+        }
+        assert_eq!(tick_label(0.25), "0.25");
+        assert_eq!(tick_label(-0.0123), "-0.0123");
+        assert_eq!(tick_label(12.0), "12");
     }
 }

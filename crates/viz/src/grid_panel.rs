@@ -1,64 +1,30 @@
-//! Grid-map panels like the paper's "path steps" figure: environment | G | g side by side.
+//! Grid-map panels like the paper's "path steps" figure: environment | G | g side by
+//! side, each with axes in metres, and a colour scale.
 //!
 //! G and g are drawn in the driving-car perspective: heading up (body x up, body y to the
-//! left), the robot at the centre of G, with a red heading arrow. Colours are a diverging
-//! map centred at zero with a fixed scale: -1 blue (target valley), 0 white, +1 red
-//! (obstacle hills).
+//! left, so the horizontal axis is "right of the heading"), the robot at the centre of G,
+//! with a red heading arrow. Colours are a diverging map centred at zero with a fixed
+//! scale: -1 blue (target valley), 0 white, +1 red (obstacle hills).
 
-use crate::VizError;
+use crate::figure::{self, Area, Figure};
+use crate::world::{equal_aspect, World, WorldChart};
+use crate::{DrawError, FigureFiles, VizError};
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
 
-/// A circle in the world (metres).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PanelCircle {
-    /// Centre x.
-    pub x: f64,
-    /// Centre y.
-    pub y: f64,
-    /// Radius.
-    pub radius: f64,
-    /// Moving obstacle (drawn lighter).
-    pub dynamic: bool,
-}
-
-/// A thick wall (metres).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PanelWall {
-    /// End points and full thickness.
-    pub x1: f64,
-    /// End points and full thickness.
-    pub y1: f64,
-    /// End points and full thickness.
-    pub x2: f64,
-    /// End points and full thickness.
-    pub y2: f64,
-    /// Full thickness.
-    pub thickness: f64,
-}
-
-/// The environment panel: world geometry and the vehicle's path so far.
+/// The environment panel: the world, the vehicle's path so far and its pose.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct PanelEnv {
-    /// View bounds (x_min, x_max, y_min, y_max); `None` fits obstacles, path and target.
-    pub bounds: Option<(f64, f64, f64, f64)>,
-    /// Obstacles.
-    pub circles: Vec<PanelCircle>,
-    /// Walls.
-    pub walls: Vec<PanelWall>,
-    /// Target (x, y, radius).
-    pub target: Option<(f64, f64, f64)>,
-    /// Start point.
-    pub start: Option<(f64, f64)>,
-    /// Path so far.
+    /// The world at this step (moving obstacles where they are now).
+    pub world: World,
+    /// Path so far (m).
     pub path: Vec<(f64, f64)>,
-    /// Current pose (x, y, yaw).
+    /// Current pose (x m, y m, yaw rad).
     pub pose: (f64, f64, f64),
-    /// Side of the square grid footprint (metres) to outline around the pose; 0 = none.
-    pub grid_coverage_m: f64,
 }
 
-/// Input of [`render_grid_panel`].
+/// Input of [`write_grid_panel`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct GridPanel<'a> {
     /// Title above the panels (e.g. "step 120").
@@ -71,13 +37,15 @@ pub struct GridPanel<'a> {
     pub m: usize,
     /// g, m * m row-major, same orientation.
     pub features: &'a [f32],
+    /// Side of the square G covers (m), centred on the vehicle.
+    pub coverage_m: f64,
     /// The environment panel, when the world is known.
     pub env: Option<PanelEnv>,
 }
 
-const PANEL: i32 = 360;
-const PAD: i32 = 20;
-const TOP: i32 = 50;
+const PANEL: u32 = 420;
+const BAR: u32 = 90;
+const TOP: u32 = 36;
 
 /// Diverging colour for v in [-1, 1]: blue - white - red.
 pub fn diverging(v: f32) -> RGBColor {
@@ -99,146 +67,180 @@ fn check(field: &str, ok: bool, message: &str) -> Result<(), VizError> {
     }
 }
 
-/// Draws the panels to `path`: SVG when the extension is `.svg`, PNG otherwise (written to
-/// a temporary sibling, then renamed).
-pub fn render_grid_panel(panel: &GridPanel<'_>, path: &Path) -> Result<(), VizError> {
-    check("n", panel.n > 0 && panel.grid.len() == panel.n * panel.n, "grid must hold n * n values")?;
-    check("m", panel.m > 0 && panel.features.len() == panel.m * panel.m, "features must hold m * m values")?;
-    crate::fonts::ensure();
-    let panels = if panel.env.is_some() { 3 } else { 2 };
-    let w = (PAD + panels * (PANEL + PAD)) as u32;
-    let h = (TOP + PANEL + 40) as u32;
-    let name = path.file_name().and_then(|s| s.to_str()).unwrap_or("panel.png");
-    let tmp = path.with_file_name(format!(".tmp_{}_{name}", std::process::id()));
-    if path.extension().and_then(|e| e.to_str()) == Some("svg") {
-        draw_all(&SVGBackend::new(&tmp, (w, h)).into_drawing_area(), panel)?;
-    } else {
-        draw_all(&BitMapBackend::new(&tmp, (w, h)).into_drawing_area(), panel)?;
-    }
-    std::fs::rename(&tmp, path).map_err(VizError::draw)
-}
-
-fn draw_all<DB: DrawingBackend>(root: &Area<DB>, panel: &GridPanel<'_>) -> Result<(), VizError> {
-    root.fill(&WHITE).map_err(VizError::draw)?;
-    let font = ("sans-serif", 18).into_font();
-    root.draw_text(&panel.title, &font.color(&BLACK), (PAD, 12)).map_err(VizError::draw)?;
-    let small = ("sans-serif", 14).into_font();
-    let mut x0 = PAD;
-    if let Some(env) = &panel.env {
-        draw_env(root, env, x0).map_err(VizError::draw)?;
-        root.draw_text("environment", &small.color(&BLACK), (x0, TOP + PANEL + 8)).map_err(VizError::draw)?;
-        x0 += PANEL + PAD;
-    }
-    draw_heat(root, panel.grid, panel.n, x0).map_err(VizError::draw)?;
-    root.draw_text(&format!("G ({0} x {0})", panel.n), &small.color(&BLACK), (x0, TOP + PANEL + 8))
-        .map_err(VizError::draw)?;
-    x0 += PANEL + PAD;
-    draw_heat(root, panel.features, panel.m, x0).map_err(VizError::draw)?;
-    root.draw_text(
-        &format!("g ({0} x {0})   blue -1 . white 0 . red +1", panel.m),
-        &small.color(&BLACK),
-        (x0, TOP + PANEL + 8),
-    )
-    .map_err(VizError::draw)?;
-    root.present().map_err(VizError::draw)
-}
-
-type Area<DB> = DrawingArea<DB, plotters::coord::Shift>;
-type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
-
-/// Heat map of a k x k grid, heading up: cell (i, j) at row k-1-i from the top, column k-1-j.
-fn draw_heat<DB: DrawingBackend>(root: &Area<DB>, v: &[f32], k: usize, x0: i32) -> DrawResult<DB> {
-    let cell = PANEL as f64 / k as f64;
-    for i in 0..k {
-        for j in 0..k {
-            let r = (k - 1 - i) as f64;
-            let c = (k - 1 - j) as f64;
-            let (a, b) = (x0 + (c * cell) as i32, TOP + (r * cell) as i32);
-            let (a2, b2) = (x0 + ((c + 1.0) * cell) as i32, TOP + ((r + 1.0) * cell) as i32);
-            root.draw(&Rectangle::new(
-                [(a, b), (a2.max(a + 1), b2.max(b + 1))],
-                diverging(v[i * k + j]).filled(),
-            ))?;
+impl Figure for GridPanel<'_> {
+    fn validate(&self) -> Result<(), VizError> {
+        check("n", self.n > 0 && self.grid.len() == self.n * self.n, "grid must hold n * n values")?;
+        check("m", self.m > 0 && self.features.len() == self.m * self.m, "features must hold m * m values")?;
+        check("coverage_m", self.coverage_m.is_finite() && self.coverage_m > 0.0, "must be finite and > 0")?;
+        if let Some(env) = &self.env {
+            env.world.validate("env.world")?;
         }
+        Ok(())
     }
-    root.draw(&Rectangle::new([(x0, TOP), (x0 + PANEL, TOP + PANEL)], BLACK.stroke_width(1)))?;
-    // Heading arrow from the centre, pointing up.
-    let (cx, cy) = (x0 + PANEL / 2, TOP + PANEL / 2);
-    let len = PANEL / 8;
-    root.draw(&PathElement::new(vec![(cx, cy), (cx, cy - len)], RED.stroke_width(3)))?;
-    root.draw(&Polygon::new(
-        vec![(cx - 7, cy - len + 6), (cx + 7, cy - len + 6), (cx, cy - len - 8)],
-        RED.filled(),
-    ))?;
+
+    fn size(&self) -> (u32, u32) {
+        let panels = if self.env.is_some() { 3 } else { 2 };
+        (panels * PANEL + BAR, TOP + PANEL)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &Area<DB>) -> Result<(), DrawError>
+    where
+        DB::ErrorType: 'static,
+    {
+        let font = ("sans-serif", 18).into_font().color(&BLACK);
+        root.draw_text(&self.title, &font, (14, 10)).map_err(DrawError::of)?;
+        let (_, body) = root.split_vertically(TOP);
+        let at = |x: i32| body.clone().shrink((x as u32, 0), (PANEL, PANEL));
+        let mut x = 0;
+        if let Some(env) = &self.env {
+            draw_env(&at(x), env, self.coverage_m)?;
+            x += PANEL as i32;
+        }
+        draw_heat(&at(x), self.grid, self.n, self.coverage_m, &format!("G ({0} x {0})", self.n))?;
+        draw_heat(
+            &at(x + PANEL as i32),
+            self.features,
+            self.m,
+            self.coverage_m,
+            &format!("g ({0} x {0})", self.m),
+        )?;
+        draw_scale(&at(x + 2 * PANEL as i32))
+    }
+}
+
+/// Writes `<stem>.png` and `<stem>.svg`.
+pub fn write_grid_panel(panel: &GridPanel<'_>, stem: &Path) -> Result<FigureFiles, VizError> {
+    figure::write(panel, stem)
+}
+
+fn chart<'a, DB: DrawingBackend>(
+    area: &'a Area<DB>,
+    caption: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+) -> Result<WorldChart<'a, DB>, DrawError>
+where
+    DB::ErrorType: 'static,
+{
+    ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 14))
+        .margin(8)
+        .x_label_area_size(34)
+        .y_label_area_size(44)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(DrawError::of)
+}
+
+fn mesh<DB: DrawingBackend>(c: &mut WorldChart<'_, DB>, x: &str, y: &str) -> Result<(), DrawError>
+where
+    DB::ErrorType: 'static,
+{
+    c.configure_mesh()
+        .disable_mesh()
+        .x_desc(x)
+        .y_desc(y)
+        .x_labels(5)
+        .y_labels(5)
+        .x_label_formatter(&|v| crate::curves::tick_label(*v))
+        .y_label_formatter(&|v| crate::curves::tick_label(*v))
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(DrawError::of)
+}
+
+/// Heat map of a k x k grid in body metres, heading up: cell (i, j) spans body x
+/// [i c - h, (i + 1) c - h] upward and body y [j c - h, (j + 1) c - h] to the left.
+fn draw_heat<DB: DrawingBackend>(
+    area: &Area<DB>,
+    v: &[f32],
+    k: usize,
+    side: f64,
+    caption: &str,
+) -> Result<(), DrawError>
+where
+    DB::ErrorType: 'static,
+{
+    let h = side / 2.0;
+    let mut c = chart(area, caption, (-h, h), (-h, h))?;
+    mesh(&mut c, "right of heading (m)", "ahead (m)")?;
+    let cell = side / k as f64;
+    let cells = (0..k).flat_map(|i| (0..k).map(move |j| (i, j))).map(|(i, j)| {
+        let (x0, y0) = (h - (j + 1) as f64 * cell, i as f64 * cell - h);
+        Rectangle::new([(x0, y0), (x0 + cell, y0 + cell)], diverging(v[i * k + j]).filled())
+    });
+    c.draw_series(cells).map_err(DrawError::of)?;
+    let len = side / 8.0;
+    c.draw_series([
+        PathElement::new(vec![(0.0, 0.0), (0.0, len)], RED.stroke_width(3)).into_dyn(),
+        Polygon::new(vec![(-0.04 * side, len), (0.04 * side, len), (0.0, len + 0.06 * side)], RED.filled())
+            .into_dyn(),
+    ])
+    .map_err(DrawError::of)?;
     Ok(())
 }
 
-fn draw_env<DB: DrawingBackend>(root: &Area<DB>, env: &PanelEnv, x0: i32) -> DrawResult<DB> {
-    let (xmin, xmax, ymin, ymax) = env.bounds.unwrap_or_else(|| fit(env));
-    let span = (xmax - xmin).max(ymax - ymin).max(1e-6);
-    let s = PANEL as f64 / span;
-    let (cxw, cyw) = ((xmin + xmax) / 2.0, (ymin + ymax) / 2.0);
-    let px = |x: f64, y: f64| -> (i32, i32) {
-        (x0 + PANEL / 2 + ((x - cxw) * s) as i32, TOP + PANEL / 2 - ((y - cyw) * s) as i32)
-    };
-    root.draw(&Rectangle::new([(x0, TOP), (x0 + PANEL, TOP + PANEL)], BLACK.stroke_width(1)))?;
-    let gray = RGBColor(120, 120, 120);
-    let light = RGBColor(185, 185, 185);
-    for w in &env.walls {
-        let t = ((w.thickness * s) as u32).max(2);
-        root.draw(&PathElement::new(vec![px(w.x1, w.y1), px(w.x2, w.y2)], gray.stroke_width(t)))?;
-    }
-    for c in &env.circles {
-        let col = if c.dynamic { light } else { gray };
-        root.draw(&Circle::new(px(c.x, c.y), ((c.radius * s) as i32).max(2), col.filled()))?;
-    }
-    if let Some((tx, ty, tr)) = env.target {
-        root.draw(&Circle::new(px(tx, ty), ((tr * s) as i32).max(4), RGBColor(30, 60, 200).filled()))?;
-    }
-    if env.path.len() > 1 {
-        let pts: Vec<_> = env.path.iter().map(|&(x, y)| px(x, y)).collect();
-        root.draw(&PathElement::new(pts, RGBColor(40, 90, 230).stroke_width(2)))?;
-    }
-    if let Some((sx, sy)) = env.start {
-        root.draw(&Circle::new(px(sx, sy), 4, RED.filled()))?;
-    }
-    let (x, y, yaw) = env.pose;
-    if env.grid_coverage_m > 0.0 {
-        let h = env.grid_coverage_m / 2.0;
-        let (sn, cs) = yaw.sin_cos();
-        let corner = |a: f64, b: f64| px(x + cs * a - sn * b, y + sn * a + cs * b);
-        let pts = vec![corner(h, h), corner(h, -h), corner(-h, -h), corner(-h, h), corner(h, h)];
-        root.draw(&PathElement::new(pts, RGBColor(200, 120, 0).stroke_width(1)))?;
-    }
-    let p = px(x, y);
-    root.draw(&Cross::new(p, 6, BLACK.stroke_width(2)))?;
-    let tip = px(x + 0.25 * span / 5.0 * yaw.cos(), y + 0.25 * span / 5.0 * yaw.sin());
-    root.draw(&PathElement::new(vec![p, tip], RED.stroke_width(3)))?;
-    Ok(())
-}
-
-fn fit(env: &PanelEnv) -> (f64, f64, f64, f64) {
-    let mut pts: Vec<(f64, f64)> = env.path.clone();
+fn draw_env<DB: DrawingBackend>(area: &Area<DB>, env: &PanelEnv, coverage: f64) -> Result<(), DrawError>
+where
+    DB::ErrorType: 'static,
+{
+    let mut pts = env.path.clone();
     pts.push((env.pose.0, env.pose.1));
-    pts.extend(env.circles.iter().map(|c| (c.x, c.y)));
-    pts.extend(env.walls.iter().flat_map(|w| [(w.x1, w.y1), (w.x2, w.y2)]));
-    if let Some((x, y, _)) = env.target {
-        pts.push((x, y));
+    let (x, y) = equal_aspect(env.world.bounds(&pts), 1.0, 1.0, 0.02);
+    let mut c = chart(area, "environment", x, y)?;
+    mesh(&mut c, "x (m)", "y (m)")?;
+    env.world.draw_on(&mut c)?;
+    if env.path.len() > 1 {
+        c.draw_series(std::iter::once(PathElement::new(
+            env.path.clone(),
+            RGBColor(40, 90, 230).stroke_width(2),
+        )))
+        .map_err(DrawError::of)?;
     }
-    let (mut a, mut b, mut c, mut d) = (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
-    for (x, y) in pts {
-        a = a.min(x);
-        b = b.max(x);
-        c = c.min(y);
-        d = d.max(y);
+    env.world.draw_start(&mut c)?;
+    let (px, py, yaw) = env.pose;
+    let (sn, cs) = yaw.sin_cos();
+    let hh = coverage / 2.0;
+    let corner = |a: f64, b: f64| (px + cs * a - sn * b, py + sn * a + cs * b);
+    let square = vec![corner(hh, hh), corner(hh, -hh), corner(-hh, -hh), corner(-hh, hh), corner(hh, hh)];
+    let len = 0.05 * (x.1 - x.0);
+    c.draw_series([
+        PathElement::new(square, RGBColor(200, 120, 0).stroke_width(1)).into_dyn(),
+        PathElement::new(vec![(px, py), (px + len * cs, py + len * sn)], RED.stroke_width(3)).into_dyn(),
+        Cross::new((px, py), 6, BLACK.stroke_width(2)).into_dyn(),
+    ])
+    .map_err(DrawError::of)?;
+    Ok(())
+}
+
+/// The colour scale: -1 (blue, target valley) to +1 (red, obstacle hills).
+fn draw_scale<DB: DrawingBackend>(area: &Area<DB>) -> Result<(), DrawError>
+where
+    DB::ErrorType: 'static,
+{
+    let (top, bottom, left, right) = (30i32, PANEL as i32 - 42, 14i32, 34i32);
+    let n = bottom - top;
+    for k in 0..n {
+        let v = 1.0 - 2.0 * k as f32 / n as f32;
+        area.draw(&Rectangle::new([(left, top + k), (right, top + k + 1)], diverging(v).filled()))
+            .map_err(DrawError::of)?;
     }
-    let m = 0.5;
-    (a - m, b + m, c - m, d + m)
+    area.draw(&Rectangle::new([(left, top), (right, bottom)], BLACK.stroke_width(1)))
+        .map_err(DrawError::of)?;
+    let font = ("sans-serif", 12).into_font().color(&BLACK).pos(Pos::new(HPos::Left, VPos::Center));
+    for (v, label) in [(1.0, "+1"), (0.0, "0"), (-1.0, "-1")] {
+        let y = top + ((1.0 - v) / 2.0 * n as f64).round() as i32;
+        area.draw(&PathElement::new(vec![(right, y), (right + 4, y)], BLACK)).map_err(DrawError::of)?;
+        area.draw(&Text::new(label, (right + 7, y), font.clone())).map_err(DrawError::of)?;
+    }
+    let title = ("sans-serif", 12).into_font().color(&BLACK).pos(Pos::new(HPos::Left, VPos::Bottom));
+    area.draw(&Text::new("G, g", (left - 4, top - 8), title)).map_err(DrawError::of)?;
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::world::{Disc, Wall};
 
     #[test]
     fn diverging_is_centred_at_zero() {
@@ -250,31 +252,34 @@ mod tests {
     }
 
     #[test]
-    fn renders_a_png() {
+    fn writes_png_and_svg_with_axes() {
         let dir = std::env::temp_dir().join(format!("trinav_viz_grid_{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let n = 16;
         let grid: Vec<f32> = (0..n * n).map(|k| ((k % n) as f32 / n as f32) * 2.0 - 1.0).collect();
         let feats = vec![0.5f32; 4];
-        let env = PanelEnv {
-            circles: vec![PanelCircle { x: 1.0, y: 0.5, radius: 0.2, dynamic: false }],
-            walls: vec![PanelWall { x1: -1.0, y1: 1.0, x2: 1.0, y2: 1.0, thickness: 0.1 }],
-            target: Some((2.0, 2.0, 0.1)),
-            start: Some((0.0, 0.0)),
-            path: vec![(0.0, 0.0), (0.3, 0.1)],
-            pose: (0.3, 0.1, 0.3),
-            grid_coverage_m: 2.0,
-            bounds: None,
+        let world = World {
+            cylinders: vec![Disc { x: 1.0, y: 0.5, radius: 0.2 }],
+            walls: vec![Wall { x1: -1.0, y1: 1.0, x2: 1.0, y2: 1.0, thickness: 0.1 }],
+            targets: vec![Disc { x: 2.0, y: 2.0, radius: 0.1 }],
+            start: Some((0.0, 0.0, 0.0)),
+            ..World::default()
         };
-        let p = GridPanel { title: "step 1".into(), n, grid: &grid, m: 2, features: &feats, env: Some(env) };
-        let out = dir.join("panel.png");
-        render_grid_panel(&p, &out).unwrap();
-        let bytes = std::fs::read(&out).unwrap();
-        assert_eq!(&bytes[1..4], b"PNG");
-        let svg = dir.join("panel.svg");
-        render_grid_panel(&p, &svg).unwrap();
-        assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+        let env = PanelEnv { world, path: vec![(0.0, 0.0), (0.3, 0.1)], pose: (0.3, 0.1, 0.3) };
+        let p = GridPanel {
+            title: "step 1".into(),
+            n,
+            grid: &grid,
+            m: 2,
+            features: &feats,
+            coverage_m: 2.0,
+            env: Some(env),
+        };
+        let files = write_grid_panel(&p, &dir.join("panel")).unwrap();
+        assert_eq!(&std::fs::read(&files.png).unwrap()[1..4], b"PNG");
+        let svg = std::fs::read_to_string(&files.svg).unwrap();
+        assert!(svg.contains("ahead (m)") && svg.contains("x (m)") && svg.contains("+1"), "axes and scale");
         let bad = GridPanel { n: 3, ..p };
-        assert!(render_grid_panel(&bad, &out).is_err());
+        assert!(write_grid_panel(&bad, &dir.join("bad")).is_err());
     }
 }

@@ -1,90 +1,34 @@
-//! Trajectories of several methods on one instance, overlaid on the world (the paper's
-//! path-comparison figure), with heading arrows coloured by yaw.
+//! World renders and trajectories: a [`World`] with any number of trajectories overlaid
+//! (the paper's test-environment and path-comparison figures), optional heading arrows
+//! coloured by yaw with a colour bar, and a legend in a strip below the plot, so it never
+//! covers a path's end.
 //!
-//! World frame: x right, y up, metres. Colours follow the paper's test-environment figure:
-//! static obstacles gray, dynamic obstacles red with their movement range in orange, start
-//! a blue cross, target green. Heading arrows use a viridis-like map over [-pi, pi]
-//! (-pi purple, pi yellow, the paper's convention) explained by a colour bar.
+//! Heading arrows use a viridis-like map over [-pi, pi] (-pi purple, pi yellow, the
+//! paper's convention).
 
-use crate::VizError;
-use plotters::coord::Shift;
+use crate::figure::{self, Area, Figure};
+use crate::legend::{self, LegendItem, Mark};
+use crate::world::{equal_aspect, World};
+use crate::{DrawError, FigureFiles, VizError};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-/// A static disc (cylinder seen from above).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Disc {
-    /// Centre x (m).
-    pub x: f64,
-    /// Centre y (m).
-    pub y: f64,
-    /// Radius (m).
-    pub radius: f64,
-}
-
-/// A thick wall: the set of points within `radius` of the segment (a capsule).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Wall {
-    /// First end point x (m).
-    pub x0: f64,
-    /// First end point y (m).
-    pub y0: f64,
-    /// Second end point x (m).
-    pub x1: f64,
-    /// Second end point y (m).
-    pub y1: f64,
-    /// Half thickness (m).
-    pub radius: f64,
-}
-
-/// A moving disc drawn at one position, with the polyline of its movement range (for a
-/// back-and-forth obstacle the two end points of its path).
-#[derive(Debug, Clone, PartialEq)]
-pub struct MovingDisc {
-    /// Drawn position x (m), e.g. at t = 0.
-    pub x: f64,
-    /// Drawn position y (m).
-    pub y: f64,
-    /// Radius (m).
-    pub radius: f64,
-    /// Points of the movement range (m); may be empty.
-    pub path: Vec<(f64, f64)>,
-}
-
-/// The world under the trajectories.
-#[derive(Debug, Clone, PartialEq)]
-pub struct TrajectoryWorld {
-    /// Workspace lower x bound (m).
-    pub x_min: f64,
-    /// Workspace upper x bound (m).
-    pub x_max: f64,
-    /// Workspace lower y bound (m).
-    pub y_min: f64,
-    /// Workspace upper y bound (m).
-    pub y_max: f64,
-    /// Static discs (gray).
-    pub discs: Vec<Disc>,
-    /// Static walls (gray).
-    pub walls: Vec<Wall>,
-    /// Dynamic obstacles (red, range orange).
-    pub dynamic: Vec<MovingDisc>,
-    /// Start position (m), drawn as a blue cross.
-    pub start: (f64, f64),
-    /// Target position (m), drawn as a green disc.
-    pub target: (f64, f64),
-    /// Target capture radius (m).
-    pub target_radius: f64,
-}
-
-/// One method's trajectory.
+/// One trajectory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
-    /// Legend name, e.g. `PPO-WithMap-WithSshape`.
+    /// Legend name, e.g. `PPO-WithMap-WithSshape` (empty = no legend entry).
     pub name: String,
     /// Poses `(x m, y m, yaw rad)` in time order.
     pub poses: Vec<(f64, f64, f64)>,
+}
+
+impl Trajectory {
+    /// A trajectory of positions only (yaw 0; for figures without heading arrows).
+    pub fn of_points(name: impl Into<String>, points: &[(f64, f64)]) -> Self {
+        Trajectory { name: name.into(), poses: points.iter().map(|&(x, y)| (x, y, 0.0)).collect() }
+    }
 }
 
 /// Figure options.
@@ -92,35 +36,41 @@ pub struct Trajectory {
 pub struct TrajectoryConfig {
     /// Image width in pixels (default: `1000`).
     pub width: u32,
-    /// Image height in pixels (default: `850`).
-    pub height: u32,
+    /// Image height in pixels; `None` follows the world's aspect ratio (default: `None`).
+    pub height: Option<u32>,
     /// Title above the plot (default: `"Trajectories"`).
     pub title: String,
-    /// Draw a heading arrow every this many poses; 0 disables arrows (default: `10`).
+    /// Draw a heading arrow every this many poses; 0 draws none and no colour bar
+    /// (default: `10`).
     pub arrow_every: usize,
     /// Arrow length (m); `None` = 2.5 % of the larger workspace side (default: `None`).
     pub arrow_length_m: Option<f64>,
+    /// Font size of labels and legend in pixels (default: `14`).
+    pub font_px: u32,
 }
 
 impl Default for TrajectoryConfig {
     fn default() -> Self {
         TrajectoryConfig {
             width: 1000,
-            height: 850,
+            height: None,
             title: "Trajectories".into(),
             arrow_every: 10,
             arrow_length_m: None,
+            font_px: 14,
         }
     }
 }
 
-/// The files one figure was written to.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct FigureFiles {
-    /// The PNG file.
-    pub png: PathBuf,
-    /// The SVG file.
-    pub svg: PathBuf,
+/// A world with trajectories: what [`write_trajectories`] draws.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrajectoryFigure<'a> {
+    /// The world under the paths.
+    pub world: &'a World,
+    /// The paths.
+    pub trajectories: &'a [Trajectory],
+    /// Options.
+    pub cfg: &'a TrajectoryConfig,
 }
 
 /// Anchors of matplotlib's viridis at 0, 1/8, ..., 1.
@@ -167,341 +117,218 @@ const LINE_COLORS: [RGBColor; 8] = [
     RGBColor(0, 0, 0),
 ];
 
-fn finite(field: &str, v: f64) -> Result<(), VizError> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(VizError::input(field, format!("must be finite, got {v}")))
+const COLORBAR_W: u32 = 110;
+const MARGIN: u32 = 12;
+const X_LABEL_AREA: u32 = 40;
+const Y_LABEL_AREA: u32 = 55;
+const CAPTION_H: u32 = 36;
+
+impl TrajectoryFigure<'_> {
+    fn colorbar_w(&self) -> u32 {
+        if self.cfg.arrow_every > 0 {
+            COLORBAR_W
+        } else {
+            0
+        }
+    }
+
+    fn legend_items(&self) -> Vec<LegendItem> {
+        let lines = self.trajectories.iter().enumerate().filter(|(_, t)| !t.name.is_empty());
+        let mut v: Vec<LegendItem> =
+            lines.map(|(i, t)| LegendItem::new(t.name.clone(), Mark::Line(line_color(i)))).collect();
+        v.extend(self.world.legend());
+        v
+    }
+
+    fn legend_h(&self) -> u32 {
+        legend::height(&self.legend_items(), self.cfg.width, self.cfg.font_px)
+    }
+
+    fn bounds(&self) -> (f64, f64, f64, f64) {
+        let pts: Vec<(f64, f64)> =
+            self.trajectories.iter().flat_map(|t| t.poses.iter().map(|p| (p.0, p.1))).collect();
+        self.world.bounds(&pts)
     }
 }
 
-fn radius_ok(field: &str, r: f64) -> Result<(), VizError> {
-    finite(field, r)?;
-    if r < 0.0 {
-        return Err(VizError::input(field, format!("must be >= 0, got {r}")));
-    }
-    Ok(())
+fn line_color(i: usize) -> RGBColor {
+    LINE_COLORS[i % LINE_COLORS.len()]
 }
 
-/// Checks every input; the error names the first offending field.
-pub fn validate(
-    world: &TrajectoryWorld,
-    trajectories: &[Trajectory],
-    cfg: &TrajectoryConfig,
-) -> Result<(), VizError> {
-    if cfg.width < 200 || cfg.width > 10_000 {
-        return Err(VizError::input(
-            "config.width",
-            format!("must be in [200, 10000] px, got {}", cfg.width),
-        ));
-    }
-    if cfg.height < 200 || cfg.height > 10_000 {
-        return Err(VizError::input(
-            "config.height",
-            format!("must be in [200, 10000] px, got {}", cfg.height),
-        ));
-    }
-    if let Some(l) = cfg.arrow_length_m {
-        finite("config.arrow_length_m", l)?;
-        if l <= 0.0 {
-            return Err(VizError::input("config.arrow_length_m", format!("must be > 0, got {l}")));
-        }
-    }
-    for (name, v) in [
-        ("world.x_min", world.x_min),
-        ("world.x_max", world.x_max),
-        ("world.y_min", world.y_min),
-        ("world.y_max", world.y_max),
-    ] {
-        finite(name, v)?;
-    }
-    if world.x_min >= world.x_max {
-        return Err(VizError::input(
-            "world.x_max",
-            format!("must exceed x_min {}, got {}", world.x_min, world.x_max),
-        ));
-    }
-    if world.y_min >= world.y_max {
-        return Err(VizError::input(
-            "world.y_max",
-            format!("must exceed y_min {}, got {}", world.y_min, world.y_max),
-        ));
-    }
-    for (i, d) in world.discs.iter().enumerate() {
-        finite(&format!("world.discs[{i}].x"), d.x)?;
-        finite(&format!("world.discs[{i}].y"), d.y)?;
-        radius_ok(&format!("world.discs[{i}].radius"), d.radius)?;
-    }
-    for (i, w) in world.walls.iter().enumerate() {
-        for (n, v) in [("x0", w.x0), ("y0", w.y0), ("x1", w.x1), ("y1", w.y1)] {
-            finite(&format!("world.walls[{i}].{n}"), v)?;
-        }
-        radius_ok(&format!("world.walls[{i}].radius"), w.radius)?;
-    }
-    for (i, d) in world.dynamic.iter().enumerate() {
-        finite(&format!("world.dynamic[{i}].x"), d.x)?;
-        finite(&format!("world.dynamic[{i}].y"), d.y)?;
-        radius_ok(&format!("world.dynamic[{i}].radius"), d.radius)?;
-        for (k, p) in d.path.iter().enumerate() {
-            finite(&format!("world.dynamic[{i}].path[{k}].x"), p.0)?;
-            finite(&format!("world.dynamic[{i}].path[{k}].y"), p.1)?;
-        }
-    }
-    finite("world.start.x", world.start.0)?;
-    finite("world.start.y", world.start.1)?;
-    finite("world.target.x", world.target.0)?;
-    finite("world.target.y", world.target.1)?;
-    radius_ok("world.target_radius", world.target_radius)?;
-    if trajectories.is_empty() {
-        return Err(VizError::input("trajectories", "at least one trajectory is needed"));
-    }
-    for (i, t) in trajectories.iter().enumerate() {
-        if t.poses.is_empty() {
+fn arrow(x: f64, y: f64, yaw: f64, len: f64) -> PathElement<(f64, f64)> {
+    let tip = (x + len * yaw.cos(), y + len * yaw.sin());
+    let head = 0.35 * len;
+    let l = (tip.0 - head * (yaw - 0.5).cos(), tip.1 - head * (yaw - 0.5).sin());
+    let r = (tip.0 - head * (yaw + 0.5).cos(), tip.1 - head * (yaw + 0.5).sin());
+    PathElement::new(vec![(x, y), tip, l, tip, r], yaw_color(yaw).stroke_width(2))
+}
+
+impl Figure for TrajectoryFigure<'_> {
+    fn validate(&self) -> Result<(), VizError> {
+        let cfg = self.cfg;
+        if !(200..=10_000).contains(&cfg.width) {
             return Err(VizError::input(
-                format!("trajectories[{i}].poses"),
-                format!("`{}` has no poses", t.name),
+                "config.width",
+                format!("must be in [200, 10000] px, got {}", cfg.width),
             ));
         }
-        for (k, p) in t.poses.iter().enumerate() {
-            if !(p.0.is_finite() && p.1.is_finite() && p.2.is_finite()) {
+        if let Some(h) = cfg.height.filter(|h| !(200..=10_000).contains(h)) {
+            return Err(VizError::input("config.height", format!("must be in [200, 10000] px, got {h}")));
+        }
+        if let Some(l) = cfg.arrow_length_m.filter(|l| !(l.is_finite() && *l > 0.0)) {
+            return Err(VizError::input("config.arrow_length_m", format!("must be finite and > 0, got {l}")));
+        }
+        self.world.validate("world")?;
+        for (i, t) in self.trajectories.iter().enumerate() {
+            if t.poses.is_empty() {
+                return Err(VizError::input(
+                    format!("trajectories[{i}].poses"),
+                    format!("`{}` has no poses", t.name),
+                ));
+            }
+            if let Some(k) =
+                t.poses.iter().position(|p| !(p.0.is_finite() && p.1.is_finite() && p.2.is_finite()))
+            {
                 return Err(VizError::input(
                     format!("trajectories[{i}].poses[{k}]"),
-                    format!("`{}`: pose must be finite, got {p:?}", t.name),
+                    format!("`{}`: pose must be finite, got {:?}", t.name, t.poses[k]),
                 ));
             }
         }
+        Ok(())
     }
-    Ok(())
-}
 
-/// Polygon approximating the capsule around segment a-b with radius r (a disc if a == b).
-fn capsule(a: (f64, f64), b: (f64, f64), r: f64) -> Vec<(f64, f64)> {
-    let theta = (b.1 - a.1).atan2(b.0 - a.0);
-    let n = 24;
-    let mut pts = Vec::with_capacity(2 * n + 2);
-    // Half circle around b from theta - pi/2 to theta + pi/2, then around a.
-    for k in 0..=n {
-        let phi = theta - PI / 2.0 + PI * k as f64 / n as f64;
-        pts.push((b.0 + r * phi.cos(), b.1 + r * phi.sin()));
+    fn size(&self) -> (u32, u32) {
+        let w = self.cfg.width;
+        let h = self.cfg.height.unwrap_or_else(|| {
+            let (x0, x1, y0, y1) = self.bounds();
+            let plot_w = w.saturating_sub(self.colorbar_w() + 2 * MARGIN + Y_LABEL_AREA) as f64;
+            let plot_h = plot_w * 1.06 * (y1 - y0) / (x1 - x0);
+            let chrome = CAPTION_H + 2 * MARGIN + X_LABEL_AREA + self.legend_h();
+            (plot_h as u32 + chrome).clamp(200, 10_000)
+        });
+        (w, h)
     }
-    for k in 0..=n {
-        let phi = theta + PI / 2.0 + PI * k as f64 / n as f64;
-        pts.push((a.0 + r * phi.cos(), a.1 + r * phi.sin()));
-    }
-    pts
-}
 
-/// Expands the data range so one metre has the same length in x and y on screen.
-fn equal_aspect(world: &TrajectoryWorld, plot_w: f64, plot_h: f64) -> ((f64, f64), (f64, f64)) {
-    let pad = 0.03 * (world.x_max - world.x_min).max(world.y_max - world.y_min);
-    let (mut x0, mut x1) = (world.x_min - pad, world.x_max + pad);
-    let (mut y0, mut y1) = (world.y_min - pad, world.y_max + pad);
-    let (w, h) = (x1 - x0, y1 - y0);
-    let target = plot_w / plot_h;
-    if w / h < target {
-        let extra = (h * target - w) / 2.0;
-        x0 -= extra;
-        x1 += extra;
-    } else {
-        let extra = (w / target - h) / 2.0;
-        y0 -= extra;
-        y1 += extra;
-    }
-    ((x0, x1), (y0, y1))
-}
-
-const COLORBAR_W: u32 = 110;
-const MARGIN: u32 = 15;
-const X_LABEL_AREA: u32 = 40;
-const Y_LABEL_AREA: u32 = 55;
-const CAPTION_H: u32 = 40;
-
-fn draw<DB: DrawingBackend>(
-    root: DrawingArea<DB, Shift>,
-    world: &TrajectoryWorld,
-    trajectories: &[Trajectory],
-    cfg: &TrajectoryConfig,
-) -> Result<(), VizError>
-where
-    DB::ErrorType: 'static,
-{
-    root.fill(&WHITE).map_err(VizError::draw)?;
-    let (w, h) = root.dim_in_pixel();
-    let (main, bar) = root.split_horizontally(w.saturating_sub(COLORBAR_W));
-    let plot_w = (w - COLORBAR_W).saturating_sub(2 * MARGIN + Y_LABEL_AREA).max(10) as f64;
-    let plot_h = h.saturating_sub(2 * MARGIN + X_LABEL_AREA + CAPTION_H).max(10) as f64;
-    let ((x0, x1), (y0, y1)) = equal_aspect(world, plot_w, plot_h);
-
-    let mut chart = ChartBuilder::on(&main)
-        .caption(&cfg.title, ("sans-serif", 24))
-        .margin(MARGIN)
-        .x_label_area_size(X_LABEL_AREA)
-        .y_label_area_size(Y_LABEL_AREA)
-        .build_cartesian_2d(x0..x1, y0..y1)
-        .map_err(VizError::draw)?;
-    chart
-        .configure_mesh()
-        .light_line_style(RGBColor(235, 235, 235))
-        .x_desc("x (m)")
-        .y_desc("y (m)")
-        .label_style(("sans-serif", 14))
-        .draw()
-        .map_err(VizError::draw)?;
-
-    // Workspace boundary.
-    chart
-        .draw_series(std::iter::once(PathElement::new(
-            vec![
-                (world.x_min, world.y_min),
-                (world.x_max, world.y_min),
-                (world.x_max, world.y_max),
-                (world.x_min, world.y_max),
-                (world.x_min, world.y_min),
-            ],
-            BLACK.stroke_width(2),
-        )))
-        .map_err(VizError::draw)?;
-
-    let gray = RGBColor(128, 128, 128);
-    let orange = RGBColor(255, 165, 0);
-    for d in &world.discs {
+    fn draw<DB: DrawingBackend>(&self, root: &Area<DB>) -> Result<(), DrawError>
+    where
+        DB::ErrorType: 'static,
+    {
+        let (w, h) = root.dim_in_pixel();
+        let px = self.cfg.font_px;
+        let legend_h = self.legend_h();
+        let (top, strip) = root.split_vertically(h - legend_h);
+        let (main, bar) = top.split_horizontally(w - self.colorbar_w());
+        let plot_w = (w - self.colorbar_w()).saturating_sub(2 * MARGIN + Y_LABEL_AREA).max(10) as f64;
+        let plot_h = (h - legend_h).saturating_sub(2 * MARGIN + X_LABEL_AREA + CAPTION_H).max(10) as f64;
+        let ((x0, x1), (y0, y1)) = equal_aspect(self.bounds(), plot_w, plot_h, 0.03);
+        let mut chart = ChartBuilder::on(&main)
+            .caption(&self.cfg.title, ("sans-serif", px + 6))
+            .margin(MARGIN)
+            .x_label_area_size(X_LABEL_AREA)
+            .y_label_area_size(Y_LABEL_AREA)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(DrawError::of)?;
         chart
-            .draw_series(std::iter::once(Polygon::new(
-                capsule((d.x, d.y), (d.x, d.y), d.radius),
-                gray.filled(),
-            )))
-            .map_err(VizError::draw)?;
-    }
-    for wl in &world.walls {
-        chart
-            .draw_series(std::iter::once(Polygon::new(
-                capsule((wl.x0, wl.y0), (wl.x1, wl.y1), wl.radius),
-                gray.filled(),
-            )))
-            .map_err(VizError::draw)?;
-    }
-    for d in &world.dynamic {
-        if d.path.len() >= 2 {
+            .configure_mesh()
+            .light_line_style(RGBColor(238, 238, 238))
+            .bold_line_style(RGBColor(215, 215, 215))
+            .x_desc("x (m)")
+            .y_desc("y (m)")
+            .label_style(("sans-serif", px))
+            .draw()
+            .map_err(DrawError::of)?;
+        self.world.draw_on(&mut chart)?;
+        let (a, b, c, d) = self.world.bounds(&[]);
+        let span = (b - a).max(d - c);
+        let arrow_len = self.cfg.arrow_length_m.unwrap_or(0.025 * span);
+        for (i, t) in self.trajectories.iter().enumerate() {
+            let pts: Vec<(f64, f64)> = t.poses.iter().map(|p| (p.0, p.1)).collect();
             chart
-                .draw_series(std::iter::once(PathElement::new(d.path.clone(), orange.stroke_width(3))))
-                .map_err(VizError::draw)?;
+                .draw_series(std::iter::once(PathElement::new(pts, line_color(i).stroke_width(2))))
+                .map_err(DrawError::of)?;
+            if self.cfg.arrow_every > 0 {
+                let arrows = t
+                    .poses
+                    .iter()
+                    .step_by(self.cfg.arrow_every)
+                    .map(|&(x, y, yaw)| arrow(x, y, yaw, arrow_len));
+                chart.draw_series(arrows).map_err(DrawError::of)?;
+            }
         }
-        chart
-            .draw_series(std::iter::once(Polygon::new(
-                capsule((d.x, d.y), (d.x, d.y), d.radius),
-                RED.filled(),
-            )))
-            .map_err(VizError::draw)?;
-    }
-
-    // Target (capture disc plus a marker so a 0.1 m target stays visible on 20 m worlds).
-    let green = RGBColor(0, 170, 0);
-    chart
-        .draw_series([
-            Polygon::new(capsule(world.target, world.target, world.target_radius), green.mix(0.5).filled())
-                .into_dyn(),
-            Circle::new(world.target, 6, green.filled()).into_dyn(),
-        ])
-        .map_err(VizError::draw)?;
-
-    let arrow_len =
-        cfg.arrow_length_m.unwrap_or(0.025 * (world.x_max - world.x_min).max(world.y_max - world.y_min));
-    for (i, t) in trajectories.iter().enumerate() {
-        let color = LINE_COLORS[i % LINE_COLORS.len()];
-        let pts: Vec<(f64, f64)> = t.poses.iter().map(|p| (p.0, p.1)).collect();
-        chart
-            .draw_series(std::iter::once(PathElement::new(pts, color.stroke_width(2))))
-            .map_err(VizError::draw)?
-            .label(t.name.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
-        if cfg.arrow_every > 0 {
-            let arrows = t.poses.iter().step_by(cfg.arrow_every).map(|&(x, y, yaw)| {
-                let c = yaw_color(yaw);
-                let tip = (x + arrow_len * yaw.cos(), y + arrow_len * yaw.sin());
-                let head = 0.35 * arrow_len;
-                let l = (tip.0 - head * (yaw - 0.5).cos(), tip.1 - head * (yaw - 0.5).sin());
-                let r = (tip.0 - head * (yaw + 0.5).cos(), tip.1 - head * (yaw + 0.5).sin());
-                PathElement::new(vec![(x, y), tip, l, tip, r], c.stroke_width(2))
-            });
-            chart.draw_series(arrows).map_err(VizError::draw)?;
+        self.world.draw_start(&mut chart)?;
+        legend::draw(&strip, &self.legend_items(), px)?;
+        if self.cfg.arrow_every > 0 {
+            draw_colorbar(&bar, h - legend_h)?;
         }
+        Ok(())
     }
-
-    // Start cross on top of everything.
-    chart
-        .draw_series(std::iter::once(Cross::new(world.start, 8, BLUE.stroke_width(3))))
-        .map_err(VizError::draw)?;
-
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 15))
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(VizError::draw)?;
-
-    draw_colorbar(&bar, h)?;
-    Ok(())
 }
 
 /// A vertical yaw colour bar, -pi at the bottom (purple) to pi at the top (yellow).
-fn draw_colorbar<DB: DrawingBackend>(area: &DrawingArea<DB, Shift>, h: u32) -> Result<(), VizError>
+fn draw_colorbar<DB: DrawingBackend>(area: &Area<DB>, h: u32) -> Result<(), DrawError>
 where
     DB::ErrorType: 'static,
 {
-    let top = (MARGIN + CAPTION_H) as i32;
+    let top = (MARGIN + CAPTION_H + 10) as i32;
     let bottom = h.saturating_sub(MARGIN + X_LABEL_AREA) as i32;
     let (left, right) = (10i32, 35i32);
     let n = (bottom - top).max(1);
     for k in 0..n {
-        let frac = 1.0 - k as f64 / n as f64;
-        let c = viridis(frac);
+        let c = viridis(1.0 - k as f64 / n as f64);
         area.draw(&Rectangle::new([(left, top + k), (right, top + k + 1)], c.filled()))
-            .map_err(VizError::draw)?;
+            .map_err(DrawError::of)?;
     }
     area.draw(&Rectangle::new([(left, top), (right, bottom)], BLACK.stroke_width(1)))
-        .map_err(VizError::draw)?;
+        .map_err(DrawError::of)?;
     let font = ("sans-serif", 14).into_font().color(&BLACK).pos(Pos::new(HPos::Left, VPos::Center));
     for (v, label) in [(PI, "π"), (PI / 2.0, "π/2"), (0.0, "0"), (-PI / 2.0, "-π/2"), (-PI, "-π")] {
         let y = bottom - (((v + PI) / (2.0 * PI)) * n as f64).round() as i32;
-        area.draw(&PathElement::new(vec![(right, y), (right + 5, y)], BLACK)).map_err(VizError::draw)?;
-        area.draw(&Text::new(label, (right + 8, y), font.clone())).map_err(VizError::draw)?;
+        area.draw(&PathElement::new(vec![(right, y), (right + 5, y)], BLACK)).map_err(DrawError::of)?;
+        area.draw(&Text::new(label, (right + 8, y), font.clone())).map_err(DrawError::of)?;
     }
     let title = ("sans-serif", 14).into_font().color(&BLACK).pos(Pos::new(HPos::Left, VPos::Bottom));
-    area.draw(&Text::new("yaw (rad)", (left - 5, top - 8), title)).map_err(VizError::draw)?;
+    area.draw(&Text::new("yaw (rad)", (left - 5, top - 8), title)).map_err(DrawError::of)?;
     Ok(())
 }
 
 /// Writes `<out_stem>.png` and `<out_stem>.svg`: the world, every trajectory as a
-/// polyline with a legend entry, heading arrows coloured by yaw, and a yaw colour bar.
-/// The parent directory must exist. Invalid input gives [`VizError::Input`] naming the
-/// field; nothing is written then.
+/// polyline, heading arrows coloured by yaw with a colour bar (unless `arrow_every` is
+/// 0), and a legend strip below the plot. Invalid input gives [`VizError::Input`]
+/// naming the field; nothing is written then.
 pub fn write_trajectories(
-    world: &TrajectoryWorld,
+    world: &World,
     trajectories: &[Trajectory],
     cfg: &TrajectoryConfig,
     out_stem: &Path,
 ) -> Result<FigureFiles, VizError> {
-    validate(world, trajectories, cfg)?;
-    crate::fonts::ensure();
-    let files = FigureFiles { png: out_stem.with_extension("png"), svg: out_stem.with_extension("svg") };
-    {
-        let root = BitMapBackend::new(&files.png, (cfg.width, cfg.height)).into_drawing_area();
-        draw(root.clone(), world, trajectories, cfg)?;
-        root.present().map_err(VizError::draw)?;
-    }
-    {
-        let root = SVGBackend::new(&files.svg, (cfg.width, cfg.height)).into_drawing_area();
-        draw(root.clone(), world, trajectories, cfg)?;
-        root.present().map_err(VizError::draw)?;
-    }
-    Ok(files)
+    figure::write(&TrajectoryFigure { world, trajectories, cfg }, out_stem)
+}
+
+/// A world render (no heading arrows) `width` pixels wide, its height following the
+/// world's aspect ratio: the test-environment figure, with any trajectories.
+pub fn write_world(
+    world: &World,
+    trajectories: &[Trajectory],
+    title: &str,
+    width: u32,
+    out_stem: &Path,
+) -> Result<FigureFiles, VizError> {
+    let cfg = TrajectoryConfig {
+        width,
+        title: title.to_string(),
+        arrow_every: 0,
+        font_px: 13,
+        ..Default::default()
+    };
+    write_trajectories(world, trajectories, &cfg, out_stem)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::world::{Disc, MovingDisc, Wall};
+    use std::path::PathBuf;
 
     fn png_size(path: &Path) -> (u32, u32) {
         let b = std::fs::read(path).unwrap();
@@ -512,18 +339,17 @@ mod tests {
         (w, h)
     }
 
-    fn world() -> TrajectoryWorld {
-        TrajectoryWorld {
-            x_min: -2.5,
-            x_max: 2.5,
-            y_min: -2.5,
-            y_max: 2.5,
-            discs: vec![Disc { x: 1.0, y: 0.2, radius: 0.2 }],
-            walls: vec![Wall { x0: -1.0, y0: 1.5, x1: 0.5, y1: 1.5, radius: 0.05 }],
-            dynamic: vec![MovingDisc { x: 0.0, y: -1.0, radius: 0.2, path: vec![(-1.0, -1.0), (1.0, -1.0)] }],
-            start: (0.0, 0.0),
-            target: (2.1, 0.0),
-            target_radius: 0.1,
+    fn world() -> World {
+        World {
+            workspace: Some((-2.5, 2.5, -2.5, 2.5)),
+            start: Some((0.0, 0.0, 0.0)),
+            targets: vec![Disc { x: 2.1, y: 0.0, radius: 0.1 }],
+            cylinders: vec![Disc { x: 1.0, y: 0.2, radius: 0.2 }],
+            walls: vec![Wall { x1: -1.0, y1: 1.5, x2: 0.5, y2: 1.5, thickness: 0.1 }],
+            moving: vec![MovingDisc {
+                at: Disc { x: 0.0, y: -1.0, radius: 0.2 },
+                range: vec![(-1.0, -1.0), (1.0, -1.0)],
+            }],
         }
     }
 
@@ -546,7 +372,7 @@ mod tests {
 
     #[test]
     fn writes_png_and_svg_with_legend() {
-        let cfg = TrajectoryConfig { width: 640, height: 520, ..Default::default() };
+        let cfg = TrajectoryConfig { width: 640, height: Some(520), ..Default::default() };
         let files = write_trajectories(&world(), &trajs(), &cfg, &tmp("paths")).unwrap();
         assert_eq!(png_size(&files.png), (640, 520));
         assert!(std::fs::metadata(&files.png).unwrap().len() > 5_000);
@@ -554,6 +380,14 @@ mod tests {
         assert!(svg.contains("PPO-WithMap-WithSshape"));
         assert!(svg.contains("MPC"));
         assert!(svg.contains("yaw (rad)"));
+        assert!(svg.contains("moving obstacle") && svg.contains("start"), "the legend explains the world");
+        // Without arrows: no colour bar, height from the aspect ratio.
+        let plain = TrajectoryConfig { width: 400, arrow_every: 0, ..Default::default() };
+        let files = write_trajectories(&world(), &trajs(), &plain, &tmp("plain")).unwrap();
+        let (w, h) = png_size(&files.png);
+        assert_eq!(w, 400);
+        assert!(h > 400, "square world plus title and legend: {h}");
+        assert!(!std::fs::read_to_string(&files.svg).unwrap().contains("yaw (rad)"));
     }
 
     #[test]
@@ -575,7 +409,6 @@ mod tests {
             Err(VizError::Input { field, .. }) => field,
             other => panic!("expected an input error, got {other:?}"),
         };
-        assert_eq!(field(write_trajectories(&world(), &[], &cfg, &stem)), "trajectories");
         let mut t = trajs();
         t[1].poses[3].2 = f64::NAN;
         assert_eq!(field(write_trajectories(&world(), &t, &cfg, &stem)), "trajectories[1].poses[3]");
@@ -583,11 +416,11 @@ mod tests {
         t[0].poses.clear();
         assert_eq!(field(write_trajectories(&world(), &t, &cfg, &stem)), "trajectories[0].poses");
         let mut w = world();
-        w.dynamic[0].radius = f64::INFINITY;
-        assert_eq!(field(write_trajectories(&w, &trajs(), &cfg, &stem)), "world.dynamic[0].radius");
+        w.moving[0].at.radius = f64::INFINITY;
+        assert_eq!(field(write_trajectories(&w, &trajs(), &cfg, &stem)), "world.moving[0].at.radius");
         let mut w = world();
-        w.x_max = w.x_min;
-        assert_eq!(field(write_trajectories(&w, &trajs(), &cfg, &stem)), "world.x_max");
+        w.workspace = Some((1.0, 1.0, 0.0, 1.0));
+        assert_eq!(field(write_trajectories(&w, &trajs(), &cfg, &stem)), "world.workspace");
         let small = TrajectoryConfig { width: 0, ..Default::default() };
         assert_eq!(field(write_trajectories(&world(), &trajs(), &small, &stem)), "config.width");
         assert!(!stem.with_extension("png").exists());

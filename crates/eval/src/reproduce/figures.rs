@@ -10,13 +10,11 @@ use std::path::{Path, PathBuf};
 use trinav_core::Planner;
 use trinav_nav::LearnedPlanner;
 use trinav_planners::{SShape, SShapeConfig};
-use trinav_sim::{run_episode, Level, ObstacleSpec, Scenario, Sim, SimOptions, Suite, SuiteSize};
+use trinav_sim::{run_episode, Level, Sim, SimOptions, Suite, SuiteSize};
 use trinav_viz::bars::{write_bars, BarChart, BarConfig, BarSeries, Whisker};
-use trinav_viz::grid_panel::{render_grid_panel, GridPanel, PanelCircle, PanelEnv, PanelWall};
-use trinav_viz::scene::{Scene, SceneCircle, SceneDynamic, SceneTrajectory, SceneWall};
-use trinav_viz::trajectories::{
-    write_trajectories, Disc, MovingDisc, Trajectory, TrajectoryConfig, TrajectoryWorld, Wall,
-};
+use trinav_viz::convert::world_of;
+use trinav_viz::grid_panel::{write_grid_panel, GridPanel, PanelEnv};
+use trinav_viz::trajectories::{write_trajectories, write_world, Trajectory, TrajectoryConfig};
 
 /// A figure written to disk: PNG, and SVG when the drawing module supports it.
 #[derive(Debug, Clone, PartialEq)]
@@ -27,37 +25,6 @@ pub struct Figure {
     pub png: PathBuf,
     /// SVG file, if written.
     pub svg: Option<PathBuf>,
-}
-
-/// Render data of a scenario at t = 0.
-pub fn scene_of(sc: &Scenario, trajectories: Vec<SceneTrajectory>) -> Scene {
-    let mut scene = Scene {
-        title: sc.name.clone(),
-        workspace: (sc.workspace.x_min, sc.workspace.x_max, sc.workspace.y_min, sc.workspace.y_max),
-        start: (sc.start.x, sc.start.y, sc.start.yaw),
-        targets: sc.targets.iter().map(|t| SceneCircle { x: t.x, y: t.y, radius: t.radius }).collect(),
-        trajectories,
-        ..Default::default()
-    };
-    for o in &sc.obstacles {
-        match *o {
-            ObstacleSpec::Wall { x1, y1, x2, y2, thickness } => {
-                scene.walls.push(SceneWall { x1, y1, x2, y2, thickness })
-            }
-            ObstacleSpec::Cylinder { x, y, radius, motion: None } => {
-                scene.cylinders.push(SceneCircle { x, y, radius })
-            }
-            ObstacleSpec::Cylinder { radius, .. } => {
-                let p = o.position_at(0.0);
-                let (a, b) = o.movement_range();
-                scene.dynamic.push(SceneDynamic {
-                    at: SceneCircle { x: p.x, y: p.y, radius },
-                    range: vec![(a.x, a.y), (b.x, b.y)],
-                });
-            }
-        }
-    }
-    scene
 }
 
 fn suite_size(size: u32) -> Result<SuiteSize> {
@@ -74,46 +41,18 @@ pub fn suite_layouts(dir: &Path, suite: Suite, seed: u64) -> Result<Vec<Figure>>
     for size in [5u32, 20] {
         for level in Level::ALL {
             let sc = suite.cell(suite_size(size)?, level, seed);
-            let mut scene = scene_of(&sc, Vec::new());
-            scene.title = format!("{size} x {size} m, {level}");
-            let png = dir.join(format!("suite_{size}_{level}.png"));
-            let svg = png.with_extension("svg");
-            trinav_viz::scene::render_png(&scene, &png, 420)?;
-            trinav_viz::scene::render_svg(&scene, &svg, 420)?;
-            v.push(Figure { caption: scene.title, png, svg: Some(svg) });
+            let title = format!("{size} x {size} m, {level}");
+            let files = write_world(
+                &world_of(&sc, 0.0),
+                &[],
+                &title,
+                420,
+                &dir.join(format!("suite_{size}_{level}")),
+            )?;
+            v.push(Figure { caption: title, png: files.png, svg: Some(files.svg) });
         }
     }
     Ok(v)
-}
-
-fn world_of(sc: &Scenario, target: usize) -> TrajectoryWorld {
-    let t = &sc.targets[target.min(sc.targets.len() - 1)];
-    let mut w = TrajectoryWorld {
-        x_min: sc.workspace.x_min,
-        x_max: sc.workspace.x_max,
-        y_min: sc.workspace.y_min,
-        y_max: sc.workspace.y_max,
-        discs: Vec::new(),
-        walls: Vec::new(),
-        dynamic: Vec::new(),
-        start: (sc.start.x, sc.start.y),
-        target: (t.x, t.y),
-        target_radius: t.radius,
-    };
-    for o in &sc.obstacles {
-        match *o {
-            ObstacleSpec::Wall { x1, y1, x2, y2, thickness } => {
-                w.walls.push(Wall { x0: x1, y0: y1, x1: x2, y1: y2, radius: 0.5 * thickness })
-            }
-            ObstacleSpec::Cylinder { x, y, radius, motion: None } => w.discs.push(Disc { x, y, radius }),
-            ObstacleSpec::Cylinder { radius, .. } => {
-                let p = o.position_at(0.0);
-                let (a, b) = o.movement_range();
-                w.dynamic.push(MovingDisc { x: p.x, y: p.y, radius, path: vec![(a.x, a.y), (b.x, b.y)] });
-            }
-        }
-    }
-    w
 }
 
 /// Every method flown on one instance, overlaid, heading arrows coloured by yaw. Returns
@@ -152,7 +91,9 @@ pub fn trajectories(
         arrow_every: if sc.workspace.x_max - sc.workspace.x_min < 10.0 { 6 } else { 12 },
         ..TrajectoryConfig::default()
     };
-    let files = write_trajectories(&world_of(&sc, inst.target), &trajs, &cfg, &dir.join("trajectories"))?;
+    let mut world = world_of(&sc, 0.0);
+    world.targets = vec![world.targets[inst.target.min(world.targets.len() - 1)]];
+    let files = write_trajectories(&world, &trajs, &cfg, &dir.join("trajectories"))?;
     Ok((Figure { caption: cfg.title, png: files.png, svg: Some(files.svg) }, outcomes))
 }
 
@@ -221,54 +162,26 @@ pub fn path_steps(
         let cfg = snap.grid.config().clone();
         let mut g = vec![0.0f32; cfg.n * cfg.n];
         snap.grid.full_grid(&mut g);
-        let circles = sc
-            .obstacles
-            .iter()
-            .filter(|o| !matches!(o, ObstacleSpec::Wall { .. }))
-            .map(|o| {
-                let p = o.position_at(snap.t);
-                PanelCircle { x: p.x, y: p.y, radius: o.radius(), dynamic: o.is_dynamic() }
-            })
-            .collect();
-        let walls = sc
-            .obstacles
-            .iter()
-            .filter_map(|o| match *o {
-                ObstacleSpec::Wall { x1, y1, x2, y2, thickness } => {
-                    Some(PanelWall { x1, y1, x2, y2, thickness })
-                }
-                _ => None,
-            })
-            .collect();
         let t = sim.target();
-        let env = PanelEnv {
-            bounds: Some((sc.workspace.x_min, sc.workspace.x_max, sc.workspace.y_min, sc.workspace.y_max)),
-            circles,
-            walls,
-            target: Some((t.x, t.y, sim.target_radius())),
-            start: Some((sc.start.x, sc.start.y)),
-            path: snap.path.clone(),
-            pose: snap.pose,
-            grid_coverage_m: cfg.coverage_m,
-        };
+        let mut world = world_of(&sc, snap.t);
+        world.targets = vec![trinav_viz::Disc { x: t.x, y: t.y, radius: sim.target_radius() }];
+        let env = PanelEnv { world, path: snap.path.clone(), pose: snap.pose };
         let st = snap.grid.stats();
         let title = format!(
             "step {}  t = {:.1} s  min(G) = {:.2}  max(G) = {:.2}  (episode: {outcome})",
             snap.step, snap.t, st.min, st.max
         );
-        let png = dir.join(format!("path_step_{:04}.png", snap.step));
         let panel = GridPanel {
             title: title.clone(),
             n: cfg.n,
             grid: &g,
             m: cfg.reduce_to,
             features: snap.grid.features(),
+            coverage_m: cfg.coverage_m,
             env: Some(env),
         };
-        render_grid_panel(&panel, &png)?;
-        let svg = png.with_extension("svg");
-        render_grid_panel(&panel, &svg)?;
-        figs.push(Figure { caption: title, png, svg: Some(svg) });
+        let files = write_grid_panel(&panel, &dir.join(format!("path_step_{:04}", snap.step)))?;
+        figs.push(Figure { caption: title, png: files.png, svg: Some(files.svg) });
     }
     Ok(figs)
 }
@@ -276,7 +189,7 @@ pub fn path_steps(
 /// Training curves from a `progress.csv` (value loss, policy-gradient loss, entropy, total
 /// loss, return, success rate), as PNG and SVG.
 pub fn training_curves(csv: &Path, stem: &Path, title: &str) -> Result<Figure> {
-    use trinav_viz::curves::{draw_curves, CurvesFigure, Panel, Series};
+    use trinav_viz::curves::{write_curves, CurvesFigure, Panel, Series};
     let (header, cols) = trinav_ppo::log::read_csv(csv).map_err(|e| anyhow::anyhow!("{e}"))?;
     let col = |name: &str| header.iter().position(|h| h == name).map(|i| &cols[i]);
     let x = col("time/total_timesteps").context("progress.csv has no time/total_timesteps")?;
@@ -301,11 +214,8 @@ pub fn training_curves(csv: &Path, stem: &Path, title: &str) -> Result<Figure> {
             panel("eval/success_rate", &["eval/success_rate"]),
         ],
     };
-    let png = stem.with_extension("png");
-    let svg = stem.with_extension("svg");
-    draw_curves(&fig, &png)?;
-    draw_curves(&fig, &svg)?;
-    Ok(Figure { caption: format!("Training curves, {title}"), png, svg: Some(svg) })
+    let files = write_curves(&fig, stem)?;
+    Ok(Figure { caption: format!("Training curves, {title}"), png: files.png, svg: Some(files.svg) })
 }
 
 /// Grouped bars per level of one world size: one series per method; `value` picks the
