@@ -245,7 +245,7 @@ pub struct StepSelection {
 impl StepSelection {
     /// Whether step `k` is written.
     pub fn contains(&self, k: usize) -> bool {
-        (self.every > 0 && k % self.every == 0) || self.steps.contains(&k)
+        (self.every > 0 && k.is_multiple_of(self.every)) || self.steps.contains(&k)
     }
 }
 

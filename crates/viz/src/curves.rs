@@ -96,6 +96,28 @@ pub fn write_curves(fig: &CurvesFigure, stem: &Path) -> Result<FigureFiles, VizE
     figure::write(fig, stem)
 }
 
+/// The finite points' box, widened where it is flat; `None` without finite points.
+fn data_range(panel: &Panel) -> Option<(f64, f64, f64, f64)> {
+    let pts =
+        panel.series.iter().flat_map(|s| s.points.iter()).filter(|p| p.0.is_finite() && p.1.is_finite());
+    let (mut x0, mut x1, mut y0, mut y1) =
+        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
+    for &(x, y) in pts {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    if !x0.is_finite() {
+        return None;
+    }
+    if x1 <= x0 {
+        x1 = x0 + 1.0;
+    }
+    if y1 <= y0 {
+        let d = y0.abs().max(1e-9) * 0.05;
+        (y0, y1) = (y0 - d, y1 + d);
+    }
+    Some((x0, x1, y0, y1))
+}
+
 fn draw_on<DB: DrawingBackend>(root: &Area<DB>, fig: &CurvesFigure) -> Result<(), DrawError>
 where
     DB::ErrorType: 'static,
@@ -104,30 +126,11 @@ where
     let rows = fig.panels.len().div_ceil(2);
     let areas = root.split_evenly((rows, 2));
     for (panel, area) in fig.panels.iter().zip(areas.iter()) {
-        let pts = || {
-            panel.series.iter().flat_map(|s| s.points.iter()).filter(|p| p.0.is_finite() && p.1.is_finite())
-        };
-        let (mut x0, mut x1, mut y0, mut y1) =
-            (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY);
-        for &(x, y) in pts() {
-            x0 = x0.min(x);
-            x1 = x1.max(x);
-            y0 = y0.min(y);
-            y1 = y1.max(y);
-        }
-        if !x0.is_finite() {
+        let Some((x0, x1, y0, y1)) = data_range(panel) else {
             // Nothing to draw: leave the panel with its title only.
             area.titled(&format!("{} (no data)", panel.title), ("sans-serif", 16)).map_err(DrawError::of)?;
             continue;
-        }
-        if x1 <= x0 {
-            x1 = x0 + 1.0;
-        }
-        if y1 <= y0 {
-            let d = y0.abs().max(1e-9) * 0.05;
-            y0 -= d;
-            y1 += d;
-        }
+        };
         let pad = (y1 - y0) * 0.05;
         let mut chart = ChartBuilder::on(area)
             .caption(&panel.title, ("sans-serif", 16))
