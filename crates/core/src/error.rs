@@ -30,15 +30,36 @@ impl ConfigError {
 /// Checks that `value` is finite and inside `[lo, hi]`; the error names `field` and the range.
 pub fn check_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
     if !value.is_finite() || value < lo || value > hi {
-        return Err(ConfigError::new(field, format!("{value} is outside the allowed range [{lo}, {hi}]")));
+        return Err(ConfigError::new(
+            field,
+            format!("{} is outside the allowed range [{lo}, {hi}]", shown(value)),
+        ));
     }
     Ok(())
+}
+
+/// A value as a message shows it: exponent notation when plain digits would run long
+/// (`5e-324`, not 324 digits).
+fn shown(value: f64) -> String {
+    let a = value.abs();
+    if a != 0.0 && a.is_finite() && !(1e-4..1e9).contains(&a) {
+        format!("{value:e}")
+    } else {
+        format!("{value}")
+    }
+}
+
+#[test]
+fn tiny_values_are_shown_in_exponent_notation() {
+    let e = check_range("a", 5e-324, 1e-3, 100.0).unwrap_err();
+    assert_eq!(e.message, "5e-324 is outside the allowed range [0.001, 100]");
+    assert_eq!(shown(0.25), "0.25");
 }
 
 /// Checks that `value` is finite and strictly positive.
 pub fn check_positive(field: &str, value: f64) -> Result<(), ConfigError> {
     if !value.is_finite() || value <= 0.0 {
-        return Err(ConfigError::new(field, format!("{value} must be a finite number > 0")));
+        return Err(ConfigError::new(field, format!("{} must be a finite number > 0", shown(value))));
     }
     Ok(())
 }
@@ -46,7 +67,10 @@ pub fn check_positive(field: &str, value: f64) -> Result<(), ConfigError> {
 /// Checks that `value` is finite and inside `(0, hi]`; the error names `field` and the range.
 pub fn check_positive_at_most(field: &str, value: f64, hi: f64) -> Result<(), ConfigError> {
     if !value.is_finite() || value <= 0.0 || value > hi {
-        return Err(ConfigError::new(field, format!("{value} is outside the allowed range (0, {hi}]")));
+        return Err(ConfigError::new(
+            field,
+            format!("{} is outside the allowed range (0, {hi}]", shown(value)),
+        ));
     }
     Ok(())
 }
@@ -54,7 +78,7 @@ pub fn check_positive_at_most(field: &str, value: f64, hi: f64) -> Result<(), Co
 /// Checks that `value` is finite (any sign).
 pub fn check_finite(field: &str, value: f64) -> Result<(), ConfigError> {
     if !value.is_finite() {
-        return Err(ConfigError::new(field, format!("{value} must be a finite number")));
+        return Err(ConfigError::new(field, format!("{} must be a finite number", shown(value))));
     }
     Ok(())
 }
