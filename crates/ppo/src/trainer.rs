@@ -526,6 +526,10 @@ impl Trainer {
     pub fn params(&self) -> &[f32] {
         &self.params
     }
+    /// The seed of the run (a resumed trainer keeps its checkpoint's).
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
     /// Environment steps done.
     pub fn num_timesteps(&self) -> u64 {
         self.num_timesteps
