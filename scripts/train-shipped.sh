@@ -7,7 +7,7 @@
 #
 # usage: scripts/train-shipped.sh [OUT_DIR] [TRINAV_BINARY]
 # Defaults: runs/shipped and target/release/trinav (build it with cargo build --release).
-# About 20 minutes on 2 cores. Same binary, same result: every step is seeded.
+# About 90 minutes on 2 cores (the imitation presets train at a quarter of the speed). Same binary, same result: every step is seeded.
 set -euo pipefail
 out=${1:-runs/shipped}
 bin=${2:-target/release/trinav}
@@ -93,19 +93,19 @@ mkdir -p "policies/$p"
 cp "$dir/model.json" "$dir/model.safetensors" "policies/$p/"
 cp "$(dirname "$(dirname "$dir")")/progress.csv" "policies/$p/progress.csv"
 # The imitation presets (docs/training.md, "Imitating the oracle"): paper-standard-dagger
-# (the paper's actor and state; paper-enhanced-dagger trains identically and flies with
-# S-shape) and trinav (ppo-trinav). Seeds 1-4, 1M steps each; the last checkpoint of each
-# seed flies the calibrated paper suite's validation layouts (1000-1047 x 4 targets, six
-# congested cells), and the seed with the highest mean success ships.
-for p in paper-standard-dagger trinav; do
-  train "$p" "${seeds[@]}"
-done
+# and paper-enhanced-dagger (the paper's actor and state; the two train identically, a
+# given seed gives the same weights, and the enhanced one flies with S-shape) and trinav
+# (ppo-trinav). Seeds 1-4, 1M steps each; the last checkpoint of each seed flies the
+# calibrated paper suite's validation layouts (1000-1047 x 4 targets, six congested
+# cells), and the seed with the highest mean success ships.
+imitation=(paper-standard-dagger paper-enhanced-dagger trinav)
+for p in "${imitation[@]}"; do train "$p" "${seeds[@]}"; done
 wait
-for p in paper-standard-dagger paper-enhanced-dagger trinav; do
-  src=$p suffix=""
-  [ "$p" = paper-enhanced-dagger ] && src=paper-standard-dagger suffix="+sshape"
+for p in "${imitation[@]}"; do
+  suffix=""
+  [ "$p" = paper-enhanced-dagger ] && suffix="+sshape"
   methods=""
-  for s in "${seeds[@]}"; do methods+="${methods:+,}policy:$out/$src-s$s/checkpoints/last$suffix"; done
+  for s in "${seeds[@]}"; do methods+="${methods:+,}policy:$out/$p-s$s/checkpoints/last$suffix"; done
   "$bin" eval --suite paper --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
     --methods "$methods" --out "$out/validation-$p" --restart --quiet > /dev/null
   best=$(awk -F, 'NR > 1 { s[$1] += $6; n[$1]++ } END { for (m in s) printf "%.6f %s\n", s[m] / n[m], m }' \

@@ -94,6 +94,16 @@ fn cylinder_on_the_line(policy: &str) -> Result<(), String> {
         .ok_or(format!("{policy}, cylinder 1 m ahead: {:?} after {} steps", ep.termination, ep.steps))
 }
 
+/// `ppo-trinav` passes every check (the others are the ignored test below).
+#[test]
+fn ppo_trinav_reacts_to_what_its_beams_show() {
+    let failed: Vec<String> = [wall_ahead, wall_at_left, nothing_seen, cylinder_on_the_line]
+        .into_iter()
+        .filter_map(|check| check("trinav").err())
+        .collect();
+    assert!(failed.is_empty(), "{failed:#?}");
+}
+
 #[test]
 #[ignore = "the shipped policies fail it (docs/training.md, \"Reaction tests\")"]
 fn every_shipped_policy_reacts_to_what_its_beams_show() {

@@ -31,7 +31,8 @@ fn shipped_policies_match_their_presets() {
 fn shipped_policies_fly_through_the_registry() {
     let registry = Registry::new(policies());
     let sc = Suite::Dense.cell(SuiteSize::S20, Level::Low, 3);
-    for method in ["ppo-standard", "ppo-enhanced", "ppo-nomap", "ppo-nomap-sshape", "ppo-avoid", "ppo-lab"] {
+    for method in trinav_eval::method::MethodId::ALL.into_iter().filter(|m| m.is_learned()) {
+        let method = method.name();
         let mut planner = registry.make(method, &sc).unwrap_or_else(|e| panic!("{method}: {e}"));
         let opts = SimOptions { seed: 7, ..SimOptions::default() };
         let mut sim = Sim::new(&sc, 0, &opts).unwrap();
@@ -84,10 +85,23 @@ fn single_obstacle_failures(method: &str) -> Vec<String> {
 /// the four single-obstacle worlds that MPC, DWA, APF and the oracle pass.
 #[test]
 fn the_map_policies_pass_the_single_obstacle_worlds() {
-    for method in ["ppo-standard", "ppo-enhanced", "ppo-avoid"] {
+    for method in ["ppo-standard", "ppo-enhanced", "ppo-avoid", "ppo-trinav"] {
         let failed = single_obstacle_failures(method);
         assert!(failed.is_empty(), "{failed:?}");
     }
+}
+
+/// The imitation-trained paper actor avoids the cylinder but then circles the target
+/// until the time limit in three of the four worlds (docs/training.md, "Imitating the
+/// oracle"): ignored, a known failure; run with `-- --ignored` to check a new policy.
+#[test]
+#[ignore = "known failure: ppo-standard-dagger times out circling the target (docs/training.md)"]
+fn the_dagger_policies_pass_the_single_obstacle_worlds() {
+    let failed: Vec<String> = ["ppo-standard-dagger", "ppo-enhanced-dagger"]
+        .into_iter()
+        .flat_map(single_obstacle_failures)
+        .collect();
+    assert!(failed.is_empty(), "{failed:#?}");
 }
 
 /// The no-map policies FAIL the single-obstacle check (docs/training.md, "Why the learned
