@@ -35,7 +35,11 @@ fn steps_are_reported_as_trained_and_a_resume_keeps_its_seed() {
     // Another seed cannot change a resumed run.
     let o = train(&[&common[..], &resume[..], &["--seed", "4"]].concat());
     assert!(!o.status.success());
-    assert!(text(&o).contains("--seed 4 cannot change a resumed run") && text(&o).contains("seed 3"), "{}", text(&o));
+    assert!(
+        text(&o).contains("--seed 4 cannot change a resumed run") && text(&o).contains("seed 3"),
+        "{}",
+        text(&o)
+    );
     // Its own seed, or none, resumes; the output counts the new steps apart from the old.
     let o = train(&[&common[..], &resume[..], &["--seed", "3"]].concat());
     assert!(o.status.success(), "{}", text(&o));
