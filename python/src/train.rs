@@ -85,7 +85,8 @@ pub fn train<'py>(
         }
     }
     let meta = env_meta(&env, Some(p.name)).map_err(crate::value_err)?;
-    let train_err = |e: trinav_ppo::PpoError| PyRuntimeError::new_err(format!("training: {e}"));
+    let train_err =
+        |e: trinav_ppo::PpoError| PyRuntimeError::new_err(format!("training: {:#}", anyhow::Error::from(e)));
     let mut trainer = match &resume {
         Some(dir) => {
             let (t, stored) = py.detach(|| {

@@ -64,6 +64,14 @@ impl Registry {
         if let Some(p) = cache.get(dir) {
             return Ok(p.clone());
         }
+        if !dir.join("model.json").exists() && dir.join("checkpoints").is_dir() {
+            // A training run's output directory, not a checkpoint.
+            bail!(
+                "{} is a training run, not a checkpoint: use policy:{}/checkpoints/last (or best, step-N)",
+                dir.display(),
+                dir.display()
+            );
+        }
         let p = Arc::new(Policy::load(dir).with_context(|| format!("loading policy {}", dir.display()))?);
         cache.insert(dir.to_path_buf(), p.clone());
         Ok(p)
@@ -287,6 +295,17 @@ mod tests {
         let learned = r.make("ppo-standard", &sc).unwrap().name();
         assert_eq!(r.make("ppo-standard+fence", &sc).unwrap().name(), format!("{learned}+fence"));
         assert!(r.make("bogus+fence", &sc).is_err());
+    }
+
+    #[test]
+    fn a_training_run_directory_gets_a_hint_to_its_checkpoints() {
+        let run = std::env::temp_dir().join(format!("trinav-run-dir-{}", std::process::id()));
+        std::fs::create_dir_all(run.join("checkpoints/last")).unwrap();
+        let r = Registry::new(default_policies_dir());
+        let e = r.make(&format!("policy:{}", run.display()), &world()).err().unwrap();
+        let msg = format!("{e:#}");
+        assert!(msg.contains("is a training run") && msg.contains("/checkpoints/last"), "{msg}");
+        let _ = std::fs::remove_dir_all(&run);
     }
 
     #[test]

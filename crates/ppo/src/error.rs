@@ -23,7 +23,7 @@ impl ConfigError {
 #[derive(Debug, thiserror::Error)]
 pub enum CheckpointError {
     /// File system error.
-    #[error("checkpoint I/O error on {path}: {source}")]
+    #[error("checkpoint I/O error on {path}")]
     Io {
         /// File or directory concerned.
         path: PathBuf,
@@ -79,7 +79,7 @@ pub enum PpoError {
     #[error("environment mismatch: {0}")]
     Env(String),
     /// I/O while writing logs or figures.
-    #[error("I/O error on {path}: {source}")]
+    #[error("I/O error on {path}")]
     Io {
         /// File concerned.
         path: PathBuf,

@@ -314,3 +314,16 @@ fn imitation_config_is_validated_by_name() {
     let on = PpoConfig::from_toml_str("bc_coef = 0.5\nbc_anneal_frac = 0.25").unwrap();
     assert_eq!((on.bc_coef, on.bc_anneal_frac), (0.5, 0.25));
 }
+
+#[test]
+fn an_io_error_names_the_file_once_and_keeps_the_os_error_as_its_source() {
+    let missing = std::env::temp_dir().join(format!("trinav-missing-{}", std::process::id()));
+    let e = match trinav_ppo::checkpoint::load(&missing) {
+        Err(e) => e,
+        Ok(_) => panic!("loaded a missing checkpoint"),
+    };
+    let top = e.to_string();
+    let source = std::error::Error::source(&e).map(|s| s.to_string()).unwrap_or_default();
+    assert!(top.contains(&missing.display().to_string()), "{top}");
+    assert!(!source.is_empty() && !top.contains(&source), "top `{top}`, source `{source}`");
+}
