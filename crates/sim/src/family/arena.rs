@@ -2,7 +2,7 @@
 //! thin posts. The start lies near one end facing roughly along the room, the targets in
 //! its far half.
 
-use super::{at, perimeter_walls, uniform, Draw, Keepout, PerLevel};
+use super::{at, perimeter_walls, place_first, uniform, Draw, Keepout, PerLevel};
 use crate::obstacle::ObstacleSpec;
 use crate::scenario::{Scenario, StartPose, Target, DEFAULT_CAPTURE_RADIUS};
 use crate::suite::{Level, SuiteSize};
@@ -73,14 +73,14 @@ impl ArenaRules {
         let mut targets = Vec::with_capacity(self.targets);
         let mut complete = true;
         for _ in 0..self.targets {
-            let t = (0..1000).find_map(|_| {
+            complete &= place_first(&mut targets, |_| {
                 let p = Vec2::new(uniform(rng, (0.0, hx - w)), uniform(rng, (-(hy - w), hy - w)));
-                ((p - start).norm() >= self.min_route_m).then_some(p)
+                ((p - start).norm() >= self.min_route_m).then_some(Target {
+                    x: p.x,
+                    y: p.y,
+                    radius: DEFAULT_CAPTURE_RADIUS,
+                })
             });
-            match t {
-                Some(p) => targets.push(Target { x: p.x, y: p.y, radius: DEFAULT_CAPTURE_RADIUS }),
-                None => complete = false,
-            }
         }
         if targets.is_empty() {
             // Unreachable with the shipped rules (the far half always has room); keeps the
@@ -100,15 +100,11 @@ impl ArenaRules {
         let (px, py) = (hx - g - r, hy - g - r);
         let mut posts: Vec<Vec2> = Vec::new();
         for _ in 0..at(&self.posts, level) {
-            let placed = (0..1000).find_map(|_| {
+            complete &= place_first(&mut posts, |placed| {
                 let p = Vec2::new(uniform(rng, (-px, px)), uniform(rng, (-py, py)));
                 let o = ObstacleSpec::cylinder(p.x, p.y, r);
-                (keep.clear(&o.swept()) && posts.iter().all(|q| (p - *q).norm() >= 2.0 * r + g)).then_some(p)
+                (keep.clear(&o.swept()) && placed.iter().all(|q| (p - *q).norm() >= 2.0 * r + g)).then_some(p)
             });
-            match placed {
-                Some(p) => posts.push(p),
-                None => complete = false,
-            }
         }
         sc.targets = targets;
         sc.obstacles.extend(posts.into_iter().map(|p| ObstacleSpec::cylinder(p.x, p.y, r)));

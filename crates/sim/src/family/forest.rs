@@ -1,11 +1,9 @@
 //! `forest`: many static cylinders of mixed radii (thin trunks to thick ones) and some
 //! movers, inside the target ring.
 
-use super::{at, gap, uniform, Draw, Keepout, PerLevel, TargetRing};
+use super::{at, gap, place_first, uniform, Draw, Keepout, PerLevel, TargetRing};
 use crate::obstacle::ObstacleSpec;
-use crate::scenario::{Scenario, StartPose};
 use crate::suite::{Level, SuiteSize};
-use crate::workspace::Workspace;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -89,20 +87,16 @@ impl ForestRules {
         let mut obs: Vec<ObstacleSpec> = Vec::new();
         let mut complete = true;
         for _ in 0..at(&self.statics, level) {
-            let placed = (0..1000).find_map(|_| {
+            complete &= place_first(&mut obs, |placed| {
                 let c = Vec2::new(uniform(rng, (-field, field)), uniform(rng, (-field, field)));
                 let o = ObstacleSpec::cylinder(c.x, c.y, uniform(rng, self.radius_m));
-                (keep.clear(&o.swept()) && obs.iter().all(|q| gap(&o, q) >= self.gap_m)).then_some(o)
+                (keep.clear(&o.swept()) && placed.iter().all(|q| gap(&o, q) >= self.gap_m)).then_some(o)
             });
-            match placed {
-                Some(o) => obs.push(o),
-                None => complete = false,
-            }
         }
         let n_static = obs.len();
         let r = self.mover_radius_m;
         for _ in 0..at(&self.movers, level) {
-            let placed = (0..1000).find_map(|_| {
+            complete &= place_first(&mut obs, |placed| {
                 let c = Vec2::new(uniform(rng, (-field, field)), uniform(rng, (-field, field)));
                 let len = uniform(rng, self.range_len_m);
                 let to = c + Vec2::from_angle(rng.random::<f64>() * 2.0 * PI) * len;
@@ -112,24 +106,13 @@ impl ForestRules {
                     return None;
                 }
                 let o = ObstacleSpec::linear(c.x, c.y, r, to, speed, phase);
-                let clear_static = obs[..n_static].iter().all(|q| gap(&o, q) >= self.gap_m);
+                let clear_static = placed[..n_static].iter().all(|q| gap(&o, q) >= self.gap_m);
                 let p0 = o.position_at(0.0);
-                let clear_dyn = obs[n_static..].iter().all(|q| (q.position_at(0.0) - p0).norm() >= 2.0 * r);
+                let clear_dyn =
+                    placed[n_static..].iter().all(|q| (q.position_at(0.0) - p0).norm() >= 2.0 * r);
                 (keep.clear(&o.swept()) && clear_static && clear_dyn).then_some(o)
             });
-            match placed {
-                Some(o) => obs.push(o),
-                None => complete = false,
-            }
         }
-        let mut sc = Scenario::empty(
-            name,
-            Workspace::centred_square(self.side_m),
-            StartPose { x: 0.0, y: 0.0, yaw: 0.0 },
-            targets[0],
-        );
-        sc.targets = targets;
-        sc.obstacles = obs;
-        Draw { scenario: sc, complete, fixed: 0 }
+        Draw::centred_square(name, self.side_m, targets, obs, complete)
     }
 }

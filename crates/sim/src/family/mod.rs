@@ -27,7 +27,7 @@ pub use walls::WallsRules;
 
 use crate::obstacle::ObstacleSpec;
 use crate::reach::{unreachable_targets, REACH_MARGIN_M};
-use crate::scenario::{Scenario, Target, DEFAULT_CAPTURE_RADIUS};
+use crate::scenario::{Scenario, StartPose, Target, DEFAULT_CAPTURE_RADIUS};
 use crate::suite::{bit_reversed_order, ring_point, Level, SuiteSize};
 use crate::workspace::Workspace;
 use rand::{Rng, SeedableRng};
@@ -163,6 +163,44 @@ pub(crate) struct Draw {
     pub complete: bool,
     /// Obstacles at the front of the list that the fallback must keep (perimeter walls).
     pub fixed: usize,
+}
+
+impl Draw {
+    /// A world in the `side_m` square centred at the origin, the start at the origin
+    /// heading +x, every obstacle free to drop in the fallback.
+    pub fn centred_square(
+        name: &str,
+        side_m: f64,
+        targets: Vec<Target>,
+        obstacles: Vec<ObstacleSpec>,
+        complete: bool,
+    ) -> Draw {
+        let mut sc = Scenario::empty(
+            name,
+            Workspace::centred_square(side_m),
+            StartPose { x: 0.0, y: 0.0, yaw: 0.0 },
+            targets[0],
+        );
+        sc.targets = targets;
+        sc.obstacles = obstacles;
+        Draw { scenario: sc, complete, fixed: 0 }
+    }
+}
+
+/// Draws a placement asks for before giving up on it.
+const PLACEMENT_TRIES: usize = 1000;
+
+/// Up to [`PLACEMENT_TRIES`] draws of `candidate` (given what is placed so far); the first
+/// it accepts is pushed onto `placed`. `false` when every draw was refused, so the level's
+/// count is not met.
+pub(crate) fn place_first<T>(placed: &mut Vec<T>, mut candidate: impl FnMut(&[T]) -> Option<T>) -> bool {
+    match (0..PLACEMENT_TRIES).find_map(|_| candidate(placed)) {
+        Some(x) => {
+            placed.push(x);
+            true
+        }
+        None => false,
+    }
 }
 
 /// Whether a world is feasible: valid, and every target reachable from the start.

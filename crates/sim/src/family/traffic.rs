@@ -1,11 +1,10 @@
 //! `traffic`: moving cylinders and pendulums that cross the routes from the start to the
 //! targets, at 0.1-0.5 m/s; no static obstacles.
 
-use super::{at, uniform, Draw, Keepout, PerLevel, TargetRing};
+use super::{at, place_first, uniform, Draw, Keepout, PerLevel, TargetRing};
 use crate::obstacle::{Motion, ObstacleSpec};
-use crate::scenario::{Scenario, StartPose, Target};
+use crate::scenario::Target;
 use crate::suite::{segment_distance, Level, SuiteSize};
-use crate::workspace::Workspace;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -114,7 +113,7 @@ impl TrafficRules {
         let mut complete = true;
         let n_movers = at(&self.movers, level);
         for k in 0..n_movers + at(&self.pendulums, level) {
-            let placed = (0..1000).find_map(|_| {
+            complete &= place_first(&mut obs, |placed| {
                 let c = Vec2::new(uniform(rng, (-field, field)), uniform(rng, (-field, field)));
                 let r = uniform(rng, self.radius_m);
                 let dir = Vec2::from_angle(rng.random::<f64>() * 2.0 * PI);
@@ -131,23 +130,11 @@ impl TrafficRules {
                 };
                 let (a, b) = o.movement_range();
                 let p0 = o.position_at(0.0);
-                let apart = obs.iter().all(|q| (q.position_at(0.0) - p0).norm() >= r + q.radius());
+                let apart = placed.iter().all(|q| (q.position_at(0.0) - p0).norm() >= r + q.radius());
                 (inside(a) && inside(b) && keep.clear(&o.swept()) && self.crosses(a, b, r, &targets) && apart)
                     .then_some(o)
             });
-            match placed {
-                Some(o) => obs.push(o),
-                None => complete = false,
-            }
         }
-        let mut sc = Scenario::empty(
-            name,
-            Workspace::centred_square(self.side_m),
-            StartPose { x: 0.0, y: 0.0, yaw: 0.0 },
-            targets[0],
-        );
-        sc.targets = targets;
-        sc.obstacles = obs;
-        Draw { scenario: sc, complete, fixed: 0 }
+        Draw::centred_square(name, self.side_m, targets, obs, complete)
     }
 }

@@ -8,7 +8,7 @@
 //! that wide and open at both ends; an L is open on two sides; and the channels between a
 //! piece and the perimeter ([`WallsRules::boundary_gap_m`], 0.8 m) are open at both ends.
 
-use super::{at, perimeter_walls, uniform, Draw, Keepout, PerLevel, TargetRing};
+use super::{at, perimeter_walls, place_first, uniform, Draw, Keepout, PerLevel, TargetRing};
 use crate::obstacle::ObstacleSpec;
 use crate::scenario::{Scenario, StartPose};
 use crate::suite::{segment_distance, Level, SuiteSize};
@@ -127,21 +127,17 @@ impl WallsRules {
         let mut pieces: Vec<Vec<(Vec2, Vec2)>> = Vec::new();
         let mut complete = true;
         for _ in 0..at(&self.pieces, level) {
-            let placed = (0..1000).find_map(|_| {
+            complete &= place_first(&mut pieces, |placed| {
                 let p = self.piece(rng, bound);
                 let inside =
                     p.iter().all(|(a, b)| [a, b].iter().all(|q| q.x.abs() <= bound && q.y.abs() <= bound));
                 let clear = p.iter().all(|&(a, b)| keep.clear(&ObstacleSpec::wall(a, b, t).swept()));
-                let spaced = pieces
+                let spaced = placed
                     .iter()
                     .flatten()
                     .all(|&q| p.iter().all(|&s| segment_distance(s, q) - t >= self.spacing_m));
                 (!p.is_empty() && inside && clear && spaced).then_some(p)
             });
-            match placed {
-                Some(p) => pieces.push(p),
-                None => complete = false,
-            }
         }
         let mut sc = Scenario::empty(name, ws, StartPose { x: 0.0, y: 0.0, yaw: 0.0 }, targets[0]);
         sc.targets = targets;
