@@ -27,6 +27,25 @@ train() {
     while [ "$(jobs -rp | wc -l)" -ge 2 ]; do sleep 1; done
   done
 }
+# best_on_validation SUITE METHODS DIR: flies METHODS on SUITE's validation layouts
+# (1000-1047 x 4 targets, the six congested cells) into DIR, writes DIR/ranking.txt (mean
+# success over the cells per candidate) and prints its first line: the best candidate
+# (ties: lowest name, i.e. lowest seed).
+best_on_validation() {
+  "$bin" eval --suite "$1" --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
+    --methods "$2" --out "$3" --restart --quiet > /dev/null
+  awk -F, 'NR > 1 { s[$1] += $6; n[$1]++ } END { for (m in s) printf "%.6f %s\n", s[m] / n[m], m }' \
+    "$3/summary.csv" | sort -k1,1nr -k2,2 | tee "$3/ranking.txt" | head -1
+}
+# install PRESET RANKING_LINE: copies the checkpoint a "score policy:DIR[+sshape]" line
+# names, and its run's progress.csv, into policies/PRESET/.
+install() {
+  local dir
+  dir=$(echo "$2" | awk '{print $2}' | sed -e 's/^policy://' -e 's/+sshape$//')
+  mkdir -p "policies/$1"
+  cp "$dir/model.json" "$dir/model.safetensors" "policies/$1/"
+  cp "$(dirname "$(dirname "$dir")")/progress.csv" "policies/$1/progress.csv"
+}
 for p in "${presets[@]}"; do train "$p" "${seeds[@]}"; done
 wait
 for p in "${presets[@]}"; do
@@ -35,16 +54,9 @@ for p in "${presets[@]}"; do
   case "$p" in paper-enhanced|paper-nomap-sshape) suffix="+sshape" ;; esac
   methods=""
   for s in "${seeds[@]}"; do methods+="${methods:+,}policy:$out/$p-s$s/checkpoints/best$suffix"; done
-  "$bin" eval --suite dense --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
-    --methods "$methods" --out "$out/validation-$p" --quiet > /dev/null
-  # Mean success over the six cells per candidate; the best seed wins (ties: lowest seed).
-  best=$(awk -F, 'NR > 1 { s[$1] += $6; n[$1]++ } END { for (m in s) printf "%.6f %s\n", s[m] / n[m], m }' \
-    "$out/validation-$p/summary.csv" | sort -k1,1nr -k2,2 | tee "$out/validation-$p/ranking.txt" | head -1)
-  dir=$(echo "$best" | awk '{print $2}' | sed -e 's/^policy://' -e 's/+sshape$//')
+  best=$(best_on_validation dense "$methods" "$out/validation-$p")
   echo "$p: best on validation: $best"
-  mkdir -p "policies/$p"
-  cp "$dir/model.json" "$dir/model.safetensors" "policies/$p/"
-  cp "$(dirname "$(dirname "$dir")")/progress.csv" "policies/$p/progress.csv"
+  install "$p" "$best"
 done
 # trinav-avoid (beyond the paper): seeds 1-6, then a gate before validation. Its recipe
 # does not pass the single-obstacle check with every seed (docs/training.md), so each
@@ -65,15 +77,9 @@ awk -F, 'NR > 1 { g[$1] += $5 } END { for (m in g) print g[m], m }' "$out/gate-$
 top=$(head -1 "$out/gate-$p/ranking.txt" | awk '{print $1}')
 passers=$(awk -v t="$top" '$1 == t { print $2 }' "$out/gate-$p/ranking.txt" | paste -sd, -)
 echo "$p: gate successes (of 8) per seed:"; cat "$out/gate-$p/ranking.txt"
-"$bin" eval --suite dense --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
-  --methods "$passers" --out "$out/validation-$p" --quiet > /dev/null
-best=$(awk -F, 'NR > 1 { s[$1] += $6; n[$1]++ } END { for (m in s) printf "%.6f %s\n", s[m] / n[m], m }' \
-  "$out/validation-$p/summary.csv" | sort -k1,1nr -k2,2 | tee "$out/validation-$p/ranking.txt" | head -1)
-dir=$(echo "$best" | awk '{print $2}' | sed -e 's/^policy://')
+best=$(best_on_validation dense "$passers" "$out/validation-$p")
 echo "$p: best on validation among the gate's best ($top of 8): $best"
-mkdir -p "policies/$p"
-cp "$dir/model.json" "$dir/model.safetensors" "policies/$p/"
-cp "$(dirname "$(dirname "$dir")")/progress.csv" "policies/$p/progress.csv"
+install "$p" "$best"
 # trinav-lab (beyond the paper, for real flights; docs/flight.md): random layouts of the
 # paper's 1.63 x 2.0 m lab room. Seeds 1-2; the candidate with the most successes on the
 # four lab scenarios (all targets, 8 noisy repeats each) ships. These are the rooms it is
@@ -87,11 +93,8 @@ for s in "${lab_seeds[@]}"; do methods+="${methods:+,}policy:$out/$p-s$s/checkpo
 "$bin" eval --scenarios scenarios/lab --repeats 8 --methods "$methods" --out "$out/validation-$p" --quiet > /dev/null
 awk -F, 'NR > 1 { g[$1] += $5 } END { for (m in g) print g[m], m }' "$out/validation-$p/summary.csv" \
   | sort -k1,1nr -k2,2 | tee "$out/validation-$p/ranking.txt"
-dir=$(head -1 "$out/validation-$p/ranking.txt" | awk '{print $2}' | sed -e 's/^policy://')
 echo "$p: best on the lab scenarios: $(head -1 "$out/validation-$p/ranking.txt")"
-mkdir -p "policies/$p"
-cp "$dir/model.json" "$dir/model.safetensors" "policies/$p/"
-cp "$(dirname "$(dirname "$dir")")/progress.csv" "policies/$p/progress.csv"
+install "$p" "$(head -1 "$out/validation-$p/ranking.txt")"
 # The imitation presets (docs/training.md, "Imitating the oracle"): paper-standard-dagger
 # and paper-enhanced-dagger (the paper's actor and state; the two train identically, a
 # given seed gives the same weights, and the enhanced one flies with S-shape) and trinav
@@ -106,13 +109,7 @@ for p in "${imitation[@]}"; do
   [ "$p" = paper-enhanced-dagger ] && suffix="+sshape"
   methods=""
   for s in "${seeds[@]}"; do methods+="${methods:+,}policy:$out/$p-s$s/checkpoints/last$suffix"; done
-  "$bin" eval --suite paper --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
-    --methods "$methods" --out "$out/validation-$p" --restart --quiet > /dev/null
-  best=$(awk -F, 'NR > 1 { s[$1] += $6; n[$1]++ } END { for (m in s) printf "%.6f %s\n", s[m] / n[m], m }' \
-    "$out/validation-$p/summary.csv" | sort -k1,1nr -k2,2 | tee "$out/validation-$p/ranking.txt" | head -1)
-  dir=$(echo "$best" | awk '{print $2}' | sed -e 's/^policy://' -e 's/+sshape$//')
+  best=$(best_on_validation paper "$methods" "$out/validation-$p")
   echo "$p: best on validation: $best"
-  mkdir -p "policies/$p"
-  cp "$dir/model.json" "$dir/model.safetensors" "policies/$p/"
-  cp "$(dirname "$(dirname "$dir")")/progress.csv" "policies/$p/progress.csv"
+  install "$p" "$best"
 done

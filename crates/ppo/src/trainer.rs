@@ -709,15 +709,16 @@ impl Trainer {
     fn train_epochs(&mut self, log: &mut UpdateLog) -> Result<(), PpoError> {
         let lr = self.current_lr();
         let (od, ad) = (self.venv.obs_dim(), self.venv.act_dim());
+        let bc = self.current_bc();
         let coefs = LossCoefs {
             clip: self.cfg.clip_range as f32,
             clip_vf: self.cfg.clip_range_vf.map(|v| v as f32),
             ent_coef: self.cfg.ent_coef as f32,
             vf_coef: self.cfg.vf_coef as f32,
-            bc: self.current_bc() as f32,
+            bc: bc as f32,
             bc_nll: self.cfg.bc_objective == BcObjective::Nll,
             ppo_w: if self.cfg.bc_handover && self.cfg.bc_coef > 0.0 {
-                (1.0 - self.current_bc() / self.cfg.bc_coef) as f32
+                (1.0 - bc / self.cfg.bc_coef) as f32
             } else {
                 1.0
             },
