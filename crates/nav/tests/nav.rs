@@ -417,8 +417,7 @@ fn learned_planner_follows_the_checkpoints_range_history_and_previous_command() 
     assert_eq!(o[80], -1.0, "the applied command is the clipped one");
     let bad = NavEnvConfig { range_history: 9, ..NavEnvConfig::default() };
     assert_eq!(bad.validate().unwrap_err().field, "range_history");
-    let mut oracle = trinav_planners::OracleConfig::default();
-    oracle.horizon_steps = 0;
+    let oracle = trinav_planners::OracleConfig { horizon_steps: 0, ..Default::default() };
     let teacher = Some(trinav_nav::TeacherConfig { oracle, ..Default::default() });
     let bad = NavEnvConfig { teacher, ..NavEnvConfig::default() };
     assert_eq!(bad.validate().unwrap_err().field, "teacher.oracle.horizon_steps");
