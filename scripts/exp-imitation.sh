@@ -6,8 +6,8 @@
 # configs/exp/PRESET-teacher-TEACHER.toml (the preset's environment plus the teacher) and
 # configs/exp/ppo-PPO.toml (the imitation settings: `imitate` = MSE term, weight 1 falling
 # to 0 at half the run; `handover` = likelihood term handing the actor over from pure
-# imitation to pure PPO over the first half), 1M steps, checkpoints every 100k, then flies the best
-# checkpoint (training-time evaluation), the first checkpoint at or after 500k (imitation just ended)
+# imitation to pure PPO over the first half), STEPS steps (1M by default), checkpoints every tenth of them, then flies the best
+# checkpoint (training-time evaluation), the first checkpoint at or after half the budget (imitation just ended)
 # and the last one on the paper suite's validation layouts (1000-1047 x 4 targets, the six
 # congested cells; disjoint from the test layouts 0-95 and from the training layouts,
 # offset by 2^32), beside the shipped policy. Prints each candidate's mean validation
@@ -15,13 +15,19 @@
 #
 # usage: scripts/exp-imitation.sh OUT_DIR "SEEDS" VARIANT... (e.g. runs/exp-imitation "1 2 3 4"
 #        paper-standard:oracle:imitate paper-nomap:seen:handover). TRINAV (default target/release/trinav)
-#        names the binary; JOBS (default 2) the trainings run side by side.
+#        names the binary; JOBS (default 2) the trainings run side by side; STEPS (default
+#        1000000) the budget; SUITES (default "paper") the suites and families whose
+#        validation layouts are flown, each into its own folder (validation-V, or
+#        validation-V-SUITE for a suite other than paper). TEACHER may carry a suffix naming
+#        another world distribution: oracle-mix reads PRESET-teacher-oracle-mix.toml.
 set -euo pipefail
 out=$1
 read -r -a seeds <<< "$2"
 shift 2
 bin=${TRINAV:-target/release/trinav}
 jobs=${JOBS:-2}
+steps=${STEPS:-1000000}
+read -r -a suites <<< "${SUITES:-paper}"
 mkdir -p "$out"
 for v in "$@"; do
   IFS=: read -r p k c <<< "$v"
@@ -29,7 +35,7 @@ for v in "$@"; do
     run="$out/$p-$k-$c-s$s"
     if [ ! -f "$run/checkpoints/last/model.json" ]; then
       RAYON_NUM_THREADS=1 "$bin" train --preset "$p" --env-config "configs/exp/$p-teacher-$k.toml" \
-        --config "configs/exp/ppo-$c.toml" --seed "$s" --steps 1000000 --checkpoint-freq 100000 \
+        --config "configs/exp/ppo-$c.toml" --seed "$s" --steps "$steps" --checkpoint-freq $((steps / 10)) \
         --out "$run" --no-progress > "$run.log" 2>&1 &
     fi
     while [ "$(jobs -rp | wc -l)" -ge "$jobs" ]; do sleep 1; done
@@ -41,13 +47,17 @@ for v in "$@"; do
   case $p in paper-*) methods=ppo-${p#paper-} ;; trinav-*) methods=ppo-${p#trinav-} ;; esac
   for s in "${seeds[@]}"; do
     ck="$out/$p-$k-$c-s$s/checkpoints"
-    # The first periodic checkpoint at or after 500k steps (checkpoints fall on whole updates).
-    mid=$(ls "$ck" | sed -n 's/^step-//p' | sort -n | awk '$1 >= 500000 { print "step-" $1; exit }')
+    # The first periodic checkpoint at or after half the budget (checkpoints fall on whole updates).
+    mid=$(ls "$ck" | sed -n 's/^step-//p' | sort -n | awk -v h=$((steps / 2)) '$1 >= h { print "step-" $1; exit }')
     for name in best "$mid" last; do methods+=",policy:$ck/$name"; done
   done
-  "$bin" eval --suite paper --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
-    --methods "$methods" --out "$out/validation-$p-$k-$c" --restart --quiet > /dev/null
-  echo "$p, teacher $k, $c: mean validation success on the paper suite"
-  awk -F, 'NR > 1 { s[$1] += $6; n[$1]++ } END { for (m in s) printf "%.4f %s\n", s[m] / n[m], m }' \
-    "$out/validation-$p-$k-$c/summary.csv" | sort -k1,1nr | tee "$out/validation-$p-$k-$c/ranking.txt"
+  for suite in "${suites[@]}"; do
+    val="$out/validation-$p-$k-$c"
+    [ "$suite" = paper ] || val="$val-$suite"
+    "$bin" eval --suite "$suite" --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
+      --methods "$methods" --out "$val" --restart --quiet > /dev/null
+    echo "$p, teacher $k, $c: mean validation success on $suite"
+    awk -F, 'NR > 1 { s[$1] += $6; n[$1]++ } END { for (m in s) printf "%.4f %s\n", s[m] / n[m], m }' \
+      "$val/summary.csv" | sort -k1,1nr | tee "$val/ranking.txt"
+  done
 done

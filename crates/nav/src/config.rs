@@ -28,6 +28,16 @@ pub enum WorldDistribution {
     /// Random layouts of the paper's 1.63 x 2.0 m lab room with its walls
     /// (`trinav_sim::lab_world`; layout seeds offset as for `Suite`).
     Lab,
+    /// Domain randomisation over kinds of world: each episode draws one of `suites`
+    /// uniformly (list one twice to weight it double), then one of `cells` uniformly, then
+    /// a training layout as for `Suite`. A policy trained on one suite's cylinders never
+    /// sees a wall or a thin post; this is how it does.
+    Mix {
+        /// The suites and families drawn from (at least one).
+        suites: Vec<Suite>,
+        /// Cells as (size, level), shared by every suite.
+        cells: Vec<(SuiteSize, Level)>,
+    },
 }
 
 /// Domain randomisation applied to each training episode (all off by default).
@@ -210,9 +220,17 @@ impl NavEnvConfig {
                 format!("{} is outside the allowed range [0, 8]", self.range_history),
             ));
         }
-        if let WorldDistribution::Suite { cells, .. } = &self.world {
+        if let WorldDistribution::Suite { cells, .. } | WorldDistribution::Mix { cells, .. } = &self.world {
             if cells.is_empty() {
                 return Err(ConfigError::new("world.cells", "at least one (size, level) cell is required"));
+            }
+        }
+        if let WorldDistribution::Mix { suites, .. } = &self.world {
+            if suites.is_empty() {
+                return Err(ConfigError::new(
+                    "world.suites",
+                    format!("at least one suite is required (any of {})", Suite::names()),
+                ));
             }
         }
         Ok(())

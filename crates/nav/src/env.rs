@@ -91,6 +91,12 @@ pub fn sample_world(dist: &WorldDistribution, rng: &mut ChaCha8Rng) -> (Scenario
         WorldDistribution::Lab => {
             trinav_sim::lab_world(TRAIN_LAYOUT_OFFSET + rng.random_range(0..u32::MAX as u64))
         }
+        WorldDistribution::Mix { suites, cells } => {
+            let suite = suites[rng.random_range(0..suites.len())];
+            let (size, level) = cells[rng.random_range(0..cells.len())];
+            let layout = TRAIN_LAYOUT_OFFSET + rng.random_range(0..u32::MAX as u64);
+            suite.cell(size, level, layout)
+        }
     };
     let target = rng.random_range(0..scenario.targets.len());
     (scenario, target)
@@ -142,11 +148,16 @@ pub fn randomize(s: &mut Scenario, target: usize, r: &Randomization, rng: &mut C
             let along = (frac * len).max(b.min_from_start_m);
             let lateral = b.lateral_m * (2.0 * w - 1.0);
             let c = start + dir * along + normal * lateral;
-            // Never on the start or the target: the vehicle disc and the capture disc stay
-            // clear of it (otherwise the episode is left without a blocker).
+            // Never on the start or any target (a scenario with a target inside an
+            // obstacle is invalid, and small rooms put the other targets near this line):
+            // the vehicle disc and the capture discs stay clear of it (otherwise the
+            // episode is left without a blocker).
             let clear_start = (c - start).norm() > b.radius + 0.2;
-            let clear_goal = (c - goal).norm() > b.radius + s.targets[target].radius + 0.1;
-            if clear_start && clear_goal {
+            let clear_targets = s
+                .targets
+                .iter()
+                .all(|t| (c - Vec2::new(t.x, t.y)).norm() > b.radius + t.radius + 0.1);
+            if clear_start && clear_targets {
                 s.obstacles.push(ObstacleSpec::cylinder(c.x, c.y, b.radius));
             }
         }

@@ -259,6 +259,43 @@ fn blocker_curriculum_puts_one_cylinder_on_the_line() {
 }
 
 #[test]
+fn mix_draws_every_suite_and_the_blocker_keeps_every_world_valid() {
+    use rand::SeedableRng;
+    use trinav_nav::env::{randomize, sample_world};
+    use trinav_nav::{Blocker, Randomization};
+    use trinav_sim::{Level, Suite, SuiteSize};
+    // Small rooms put other targets near the line to the episode's target; the blocker
+    // must keep clear of all of them, or the world is invalid.
+    let suites = vec![Suite::Paper, Suite::Walls, Suite::Arena];
+    let world = trinav_nav::WorldDistribution::Mix {
+        suites: suites.clone(),
+        cells: vec![(SuiteSize::S5, Level::High), (SuiteSize::S20, Level::Low)],
+    };
+    let on =
+        Randomization { blocker: Some(Blocker { prob: 1.0, ..Default::default() }), ..Default::default() };
+    let mut seen = std::collections::HashSet::new();
+    for seed in 0..300u64 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let (mut s, target) = sample_world(&world, &mut rng);
+        seen.insert(s.name.split('-').next().unwrap().to_string());
+        randomize(&mut s, target, &on, &mut rng);
+        if let Err(e) = trinav_sim::Sim::new(&s, target, &Default::default()) {
+            panic!("seed {seed}, {}: {e}", s.name);
+        }
+    }
+    for suite in suites {
+        assert!(seen.contains(suite.as_str()), "{} never drawn: {seen:?}", suite.as_str());
+    }
+    let mut cfg = NavEnvConfig {
+        world: trinav_nav::WorldDistribution::Mix { suites: vec![], cells: vec![(SuiteSize::S5, Level::Low)] },
+        ..Default::default()
+    };
+    assert_eq!(NavEnv::new(cfg.clone()).err().unwrap().field, "world.suites");
+    cfg.world = trinav_nav::WorldDistribution::Mix { suites: vec![Suite::Forest], cells: vec![] };
+    assert_eq!(NavEnv::new(cfg).err().unwrap().field, "world.cells");
+}
+
+#[test]
 fn blocker_out_of_range_is_refused_by_name() {
     let mut cfg = NavEnvConfig::default();
     cfg.randomization.blocker = Some(trinav_nav::Blocker { prob: 1.5, ..Default::default() });
