@@ -174,6 +174,12 @@ pub struct NavEnvConfig {
     /// (beyond the paper; default false).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub previous_command: bool,
+    /// An asymmetric actor-critic: the critic also sees privileged state
+    /// ([`crate::privileged`]: true relative positions and velocities of the nearest
+    /// obstacles and walls, the workspace edges, the true target); the actor's inputs,
+    /// and so the deployed policy, are unchanged (beyond the paper; default false).
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub privileged_critic: bool,
 }
 
 fn is_zero_usize(v: &usize) -> bool {
@@ -197,6 +203,7 @@ impl Default for NavEnvConfig {
             teacher: None,
             range_history: 0,
             previous_command: false,
+            privileged_critic: false,
         }
     }
 }

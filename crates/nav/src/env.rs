@@ -153,10 +153,8 @@ pub fn randomize(s: &mut Scenario, target: usize, r: &Randomization, rng: &mut C
             // the vehicle disc and the capture discs stay clear of it (otherwise the
             // episode is left without a blocker).
             let clear_start = (c - start).norm() > b.radius + 0.2;
-            let clear_targets = s
-                .targets
-                .iter()
-                .all(|t| (c - Vec2::new(t.x, t.y)).norm() > b.radius + t.radius + 0.1);
+            let clear_targets =
+                s.targets.iter().all(|t| (c - Vec2::new(t.x, t.y)).norm() > b.radius + t.radius + 0.1);
             if clear_start && clear_targets {
                 s.obstacles.push(ObstacleSpec::cylinder(c.x, c.y, b.radius));
             }
@@ -235,6 +233,20 @@ impl Env for NavEnv {
             terminated: matches!(end, StepEnd::Success | StepEnd::Failure),
             truncated: report.termination == Some(Termination::Timeout),
             success: report.termination.map(|t| t == Termination::Success),
+        }
+    }
+
+    fn critic_extra_dim(&self) -> usize {
+        if self.cfg.privileged_critic {
+            crate::privileged::LEN
+        } else {
+            0
+        }
+    }
+
+    fn critic_extra(&self, out: &mut [f32]) {
+        if let Some(sim) = &self.sim {
+            crate::privileged::features(sim, out);
         }
     }
 

@@ -9,6 +9,7 @@ pub mod learned;
 pub mod meta;
 pub mod observer;
 pub mod presets;
+pub mod privileged;
 pub mod reward;
 pub mod state;
 pub mod teacher;

@@ -287,7 +287,10 @@ fn mix_draws_every_suite_and_the_blocker_keeps_every_world_valid() {
         assert!(seen.contains(suite.as_str()), "{} never drawn: {seen:?}", suite.as_str());
     }
     let mut cfg = NavEnvConfig {
-        world: trinav_nav::WorldDistribution::Mix { suites: vec![], cells: vec![(SuiteSize::S5, Level::Low)] },
+        world: trinav_nav::WorldDistribution::Mix {
+            suites: vec![],
+            cells: vec![(SuiteSize::S5, Level::Low)],
+        },
         ..Default::default()
     };
     assert_eq!(NavEnv::new(cfg.clone()).err().unwrap().field, "world.suites");
@@ -458,4 +461,54 @@ fn learned_planner_follows_the_checkpoints_range_history_and_previous_command() 
     let teacher = Some(trinav_nav::TeacherConfig { oracle, ..Default::default() });
     let bad = NavEnvConfig { teacher, ..NavEnvConfig::default() };
     assert_eq!(bad.validate().unwrap_err().field, "teacher.oracle.horizon_steps");
+}
+
+/// The asymmetric critic's privileged features describe the true world in the body
+/// frame, nearest surface first: a static cylinder ahead, a mover on the left coming
+/// towards the line, a wall behind, empty slots, the workspace edges and the target.
+#[test]
+fn privileged_features_describe_the_nearest_obstacles_in_the_body_frame() {
+    use trinav_nav::privileged::{features, LEN, NEAREST};
+    use trinav_sim::{Scenario, Sim, SimOptions};
+    let sc = Scenario::from_toml_str(
+        "name = \"p\"\nworkspace = { x_min = -4.0, x_max = 4.0, y_min = -3.0, y_max = 3.0 }\n\
+         start = { x = 0.0, y = 0.0, yaw = 1.5707963267948966 }\ntargets = [{ x = 0.0, y = 2.5 }]\n\
+         obstacles = [\n\
+         { shape = \"cylinder\", x = 0.0, y = 1.5, radius = 0.2 },\n\
+         { shape = \"cylinder\", x = -2.0, y = 0.5, radius = 0.1, motion = { kind = \"linear\", to_x = 2.0, to_y = 0.5, speed = 0.3 } },\n\
+         { shape = \"wall\", x1 = -1.0, y1 = -1.0, x2 = 1.0, y2 = -1.0, thickness = 0.2 },\n\
+         ]\n",
+    )
+    .unwrap();
+    let sim = Sim::new(&sc, 0, &SimOptions { sensor_noise: false, ..SimOptions::default() }).unwrap();
+    let u = sim.state().u as f32;
+    let mut f = vec![f32::NAN; LEN];
+    features(&sim, &mut f);
+    let close = |a: f32, b: f32| (a - b).abs() < 1e-4;
+    let ok = |slot: usize, want: [f32; 6]| {
+        let got = &f[slot * 6..slot * 6 + 6];
+        assert!(got.iter().zip(want).all(|(g, w)| close(*g, w)), "slot {slot}: {got:?}, want {want:?}");
+    };
+    // Heading +y: body x is world +y, body y is world -x.
+    // The wall: surface 0.9 m behind, static, so it closes at the vehicle's speed from behind.
+    ok(0, [1.0, 0.9, -0.9, 0.0, -u, 0.0]);
+    // The cylinder ahead: surface 1.3 m ahead.
+    ok(1, [1.0, 1.3, 1.3, 0.0, -u, 0.0]);
+    // The mover at (-2, 0.5) moving +x at 0.3 m/s: body (0.5, 2), moving towards body -y.
+    let d = (0.5f32.hypot(2.0)) - 0.1;
+    let k = (0.5f32.hypot(2.0) - 0.1) / 0.5f32.hypot(2.0);
+    ok(2, [1.0, d, 0.5 * k, 2.0 * k, -u, -0.3]);
+    for slot in 3..NEAREST {
+        ok(slot, [0.0, 5.0, 0.0, 0.0, 0.0, 0.0]);
+    }
+    let b = NEAREST * 6;
+    assert_eq!(f[b..b + 4], [4.0, 4.0, 3.0, 3.0]);
+    assert!(close(f[b + 4], 2.5) && close(f[b + 5], 0.0), "target {:?}", &f[b + 4..]);
+
+    // The env offers them to the critic only when asked; the actor's inputs stay.
+    use trinav_ppo::Env;
+    let plain = NavEnv::new(NavEnvConfig::default()).unwrap();
+    let asym = NavEnv::new(NavEnvConfig { privileged_critic: true, ..NavEnvConfig::default() }).unwrap();
+    assert_eq!((plain.critic_extra_dim(), asym.critic_extra_dim()), (0, LEN));
+    assert_eq!(plain.obs_dim(), asym.obs_dim());
 }

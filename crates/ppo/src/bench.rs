@@ -29,6 +29,7 @@ pub fn gradient_step_us(cfg: &PpoConfig, obs_dim: usize, act_dim: usize, iters: 
         returns: (0..b).map(|_| rng.random_range(-1.0..1.0)).collect(),
         teacher: Vec::new(),
         teacher_w: Vec::new(),
+        critic_obs: Vec::new(),
     };
     let c = LossCoefs {
         clip: cfg.clip_range as f32,

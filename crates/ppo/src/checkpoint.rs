@@ -59,6 +59,10 @@ pub struct TrainingState {
     pub next_checkpoint: u64,
     /// Best evaluation so far.
     pub best_eval: Option<f64>,
+    /// Normalised privileged critic features of the last state per env (asymmetric
+    /// critic only).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub last_critic_extra: Vec<f32>,
 }
 
 /// The sidecar `model.json`.
@@ -88,6 +92,13 @@ pub struct CheckpointMeta {
     pub config: PpoConfig,
     /// Observation statistics (used when `config.normalize_obs`).
     pub obs_rms: RunningMeanStd,
+    /// Privileged features the critic sees after the observation (an asymmetric
+    /// actor-critic; 0 for none). The actor, and inference, never use them.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub critic_extra_dim: usize,
+    /// Statistics of those features (when `critic_extra_dim > 0`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub critic_extra_rms: Option<RunningMeanStd>,
     /// Caller-provided description of the environment, returned on load.
     pub env_meta: serde_json::Value,
     /// Training state (absent in inference-only exports).
@@ -120,10 +131,32 @@ impl CheckpointMeta {
             param_count: ActorCritic::new(obs_dim, act_dim, config).param_count(),
             config: config.clone(),
             obs_rms,
+            critic_extra_dim: 0,
+            critic_extra_rms: None,
             env_meta,
             training,
         }
     }
+
+    /// The sidecar of an asymmetric actor-critic whose critic also sees
+    /// `rms.mean.len()` privileged features.
+    pub fn with_critic_extra(mut self, rms: RunningMeanStd) -> Self {
+        self.critic_extra_dim = rms.mean.len();
+        self.param_count =
+            ActorCritic::asymmetric(self.obs_dim, self.act_dim, self.critic_extra_dim, &self.config)
+                .param_count();
+        self.critic_extra_rms = Some(rms);
+        self
+    }
+
+    /// The network shapes the sidecar describes.
+    pub fn model(&self) -> ActorCritic {
+        ActorCritic::asymmetric(self.obs_dim, self.act_dim, self.critic_extra_dim, &self.config)
+    }
+}
+
+fn is_zero(v: &usize) -> bool {
+    *v == 0
 }
 
 /// A loaded, validated checkpoint.
@@ -256,7 +289,7 @@ pub fn load(dir: &Path) -> Result<Loaded, CheckpointError> {
             actual,
         });
     }
-    let model = ActorCritic::new(meta.obs_dim, meta.act_dim, &meta.config);
+    let model = meta.model();
     let mismatch = |f: &str, m: String| CheckpointError::Mismatch { field: f.into(), message: m };
     if model.param_count() != meta.param_count {
         return Err(mismatch(
@@ -269,6 +302,16 @@ pub fn load(dir: &Path) -> Result<Loaded, CheckpointError> {
     }
     if meta.obs_rms.mean.len() != meta.obs_dim || meta.obs_rms.var.len() != meta.obs_dim {
         return Err(mismatch("obs_rms", format!("statistics must have obs_dim = {} entries", meta.obs_dim)));
+    }
+    let extra_ok = match &meta.critic_extra_rms {
+        None => meta.critic_extra_dim == 0,
+        Some(r) => r.mean.len() == meta.critic_extra_dim && r.var.len() == meta.critic_extra_dim,
+    };
+    if !extra_ok {
+        return Err(mismatch(
+            "critic_extra_rms",
+            format!("statistics must have critic_extra_dim = {} entries", meta.critic_extra_dim),
+        ));
     }
     let st = SafeTensors::deserialize(&bytes)
         .map_err(|e| CheckpointError::Weights { path: wpath.clone(), message: e.to_string() })?;

@@ -52,6 +52,18 @@ pub trait Env: Send {
         let _ = out;
         false
     }
+    /// Length of the privileged features the critic sees beside the observation (an
+    /// asymmetric actor-critic; 0, the default, for none). The actor, and so a deployed
+    /// policy, never sees them.
+    fn critic_extra_dim(&self) -> usize {
+        0
+    }
+    /// The privileged features of the current state (after the last `reset` or `step`),
+    /// written into `out` (length `critic_extra_dim`). Must not change what later steps
+    /// return.
+    fn critic_extra(&self, out: &mut [f32]) {
+        let _ = out;
+    }
 }
 
 impl<E: Env + ?Sized> Env for Box<E> {
@@ -75,6 +87,12 @@ impl<E: Env + ?Sized> Env for Box<E> {
     }
     fn teacher_action(&mut self, out: &mut [f32]) -> bool {
         (**self).teacher_action(out)
+    }
+    fn critic_extra_dim(&self) -> usize {
+        (**self).critic_extra_dim()
+    }
+    fn critic_extra(&self, out: &mut [f32]) {
+        (**self).critic_extra(out)
     }
 }
 

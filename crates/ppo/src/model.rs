@@ -11,7 +11,7 @@ use crate::mlp::Mlp;
 pub struct ActorCritic {
     /// Observation -> action mean.
     pub actor: Mlp,
-    /// Observation -> state value.
+    /// Observation (and privileged features, for an asymmetric critic) -> state value.
     pub critic: Mlp,
 }
 
@@ -19,10 +19,19 @@ impl ActorCritic {
     /// Shapes for `obs_dim` inputs and `act_dim` actions from `cfg.net_arch` and
     /// `cfg.activation`.
     pub fn new(obs_dim: usize, act_dim: usize, cfg: &PpoConfig) -> ActorCritic {
+        ActorCritic::asymmetric(obs_dim, act_dim, 0, cfg)
+    }
+    /// As [`ActorCritic::new`], with a critic that also sees `critic_extra` privileged
+    /// features after the observation (its input is `obs_dim + critic_extra` long).
+    pub fn asymmetric(obs_dim: usize, act_dim: usize, critic_extra: usize, cfg: &PpoConfig) -> ActorCritic {
         ActorCritic {
             actor: Mlp::new(obs_dim, &cfg.net_arch.pi, act_dim, cfg.activation),
-            critic: Mlp::new(obs_dim, &cfg.net_arch.vf, 1, cfg.activation),
+            critic: Mlp::new(obs_dim + critic_extra, &cfg.net_arch.vf, 1, cfg.activation),
         }
+    }
+    /// Privileged features the critic sees beyond the observation.
+    pub fn critic_extra_dim(&self) -> usize {
+        self.critic.input_dim() - self.actor.input_dim()
     }
     /// Observation size.
     pub fn obs_dim(&self) -> usize {

@@ -28,7 +28,7 @@ impl Policy {
     pub fn load(path: &Path) -> Result<Policy, CheckpointError> {
         let loaded = checkpoint::load(path)?;
         let meta = loaded.meta;
-        let model = ActorCritic::new(meta.obs_dim, meta.act_dim, &meta.config);
+        let model = meta.model();
         let actor = model.actor.clone();
         let params = model.split(&loaded.params).0.to_vec();
         let ws = actor.workspace(1);

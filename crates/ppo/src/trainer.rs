@@ -180,6 +180,29 @@ pub(crate) struct Minibatch {
     /// filled only while imitating.
     pub teacher: Vec<f32>,
     pub teacher_w: Vec<f32>,
+    /// The critic's input rows `[obs | privileged features]` (asymmetric critic only;
+    /// empty: the critic reads `obs`).
+    pub critic_obs: Vec<f32>,
+}
+
+impl Minibatch {
+    /// What the critic reads.
+    fn critic_input(&self) -> &[f32] {
+        if self.critic_obs.is_empty() {
+            &self.obs
+        } else {
+            &self.critic_obs
+        }
+    }
+}
+
+/// Rows `[obs_i | extra_i]` of the asymmetric critic's input, into `out`.
+fn critic_rows(obs: &[f32], extra: &[f32], od: usize, pd: usize, out: &mut Vec<f32>) {
+    out.clear();
+    for (o, e) in obs.chunks_exact(od).zip(extra.chunks_exact(pd)) {
+        out.extend_from_slice(o);
+        out.extend_from_slice(e);
+    }
 }
 
 /// Scratch for gradient computation.
@@ -282,7 +305,7 @@ pub(crate) fn minibatch_gradient(
         (-pg_sum / b as f64, -(entropy as f64), kl / b as f64, clipped as f64 / b as f64, bc_sum / b as f64)
     };
     let critic_task = || {
-        model.critic.forward(pc, &mb.obs, b, wc);
+        model.critic.forward(pc, mb.critic_input(), b, wc);
         let mut vl = 0.0f64;
         for i in 0..b {
             let v = wc.output()[i];
@@ -291,7 +314,7 @@ pub(crate) fn minibatch_gradient(
             vl += (e as f64) * (e as f64);
             wc.output_grad_mut()[i] = c.vf_coef * 2.0 * e / b as f32 * dvp;
         }
-        model.critic.backward(pc, &mb.obs, wc, gc);
+        model.critic.backward(pc, mb.critic_input(), wc, gc);
         vl / b as f64
     };
     let ((pg_loss, entropy_loss, approx_kl, clip_fraction, bc_loss), value_loss) =
@@ -323,6 +346,64 @@ struct RolloutBuffer {
     /// Teacher actions and whether each sample has one (only while imitating).
     teacher: Vec<f32>,
     teacher_w: Vec<f32>,
+    /// Normalised privileged critic features (asymmetric critic only).
+    critic_extra: Vec<f32>,
+}
+
+/// The asymmetric critic's privileged features: statistics, the normalised features of
+/// each env's last state, and scratch (all empty when the env has none).
+#[derive(Debug, Clone)]
+struct CriticExtra {
+    dim: usize,
+    rms: RunningMeanStd,
+    last: Vec<f32>,
+    raw: Vec<f32>,
+    terminal: Vec<f32>,
+    f64_tmp: Vec<f64>,
+    /// `[obs | extra]` rows for the critic during rollouts.
+    rows: Vec<f32>,
+}
+
+impl CriticExtra {
+    fn new(dim: usize, n_envs: usize) -> Self {
+        CriticExtra {
+            dim,
+            rms: RunningMeanStd::new(dim),
+            last: vec![0.0; n_envs * dim],
+            raw: vec![0.0; n_envs * dim],
+            terminal: vec![0.0; n_envs * dim],
+            f64_tmp: vec![0.0; n_envs * dim],
+            rows: Vec::new(),
+        }
+    }
+    /// Reads every env's current (and terminal) features, updates the statistics with the
+    /// current ones and normalises them into `last`, as observations are.
+    fn observe(&mut self, venv: &VecEnv, cfg: &PpoConfig) {
+        if self.dim == 0 {
+            return;
+        }
+        venv.critic_extras(&mut self.raw, &mut self.terminal);
+        if cfg.normalize_obs {
+            for (d, s) in self.f64_tmp.iter_mut().zip(&self.raw) {
+                *d = *s as f64;
+            }
+            self.rms.update(&self.f64_tmp);
+            for (o, r) in self.last.chunks_exact_mut(self.dim).zip(self.raw.chunks_exact(self.dim)) {
+                normalize_obs(&self.rms, r, cfg.clip_obs, cfg.norm_epsilon, o);
+            }
+        } else {
+            self.last.copy_from_slice(&self.raw);
+        }
+    }
+    /// The normalised terminal features of env `e`, into `out`.
+    fn terminal_of(&self, e: usize, cfg: &PpoConfig, out: &mut [f32]) {
+        let r = &self.terminal[e * self.dim..(e + 1) * self.dim];
+        if cfg.normalize_obs {
+            normalize_obs(&self.rms, r, cfg.clip_obs, cfg.norm_epsilon, out);
+        } else {
+            out.copy_from_slice(r);
+        }
+    }
 }
 
 /// PPO trainer over `cfg.n_envs` parallel environments.
@@ -368,6 +449,7 @@ pub struct Trainer {
     grad_ws: GradWorkspace,
     mb: Minibatch,
     indices: Vec<usize>,
+    extra: CriticExtra,
 }
 
 impl Trainer {
@@ -389,7 +471,7 @@ impl Trainer {
                 return Err(PpoError::Env("eval env sizes differ from the training env".into()));
             }
         }
-        let model = ActorCritic::new(od, ad, &cfg);
+        let model = ActorCritic::asymmetric(od, ad, venv.extra_dim(), &cfg);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let params = model.init_params(&cfg, &mut rng);
         let n = cfg.n_envs;
@@ -411,7 +493,9 @@ impl Trainer {
                 returns: vec![0.0; size],
                 teacher: vec![0.0; if cfg.bc_coef > 0.0 { size * ad } else { 0 }],
                 teacher_w: vec![0.0; if cfg.bc_coef > 0.0 { size } else { 0 }],
+                critic_extra: vec![0.0; size * venv.extra_dim()],
             },
+            extra: CriticExtra::new(venv.extra_dim(), n),
             last_obs: vec![0.0; n * od],
             last_episode_starts: vec![true; n],
             num_timesteps: 0,
@@ -455,6 +539,7 @@ impl Trainer {
         t.observe(&raw, false);
         t.last_obs.copy_from_slice(&t.norm_tmp);
         t.raw_obs = raw;
+        t.extra.observe(&t.venv, &t.cfg);
         Ok(t)
     }
 
@@ -474,6 +559,17 @@ impl Trainer {
             message: "checkpoint holds no training state (cannot resume)".into(),
         })?;
         let mut t = Trainer::new(meta.config.clone(), make_env, make_eval_env, st.seed)?;
+        if t.venv.extra_dim() != meta.critic_extra_dim {
+            return Err(CheckpointError::Mismatch {
+                field: "critic_extra_dim".into(),
+                message: format!(
+                    "checkpoint's critic sees {} privileged features, the env gives {}",
+                    meta.critic_extra_dim,
+                    t.venv.extra_dim()
+                ),
+            }
+            .into());
+        }
         if t.venv.obs_dim() != meta.obs_dim || t.venv.act_dim() != meta.act_dim {
             return Err(CheckpointError::Mismatch {
                 field: "obs_dim".into(),
@@ -511,6 +607,15 @@ impl Trainer {
         t.next_eval = st.next_eval;
         t.next_checkpoint = st.next_checkpoint;
         t.best_eval = st.best_eval;
+        if let Some(rms) = &meta.critic_extra_rms {
+            if st.last_critic_extra.len() != t.extra.last.len() {
+                return Err(bad(
+                    "training state's last_critic_extra does not match n_envs * critic_extra_dim".into(),
+                ));
+            }
+            t.extra.rms = rms.clone();
+            t.extra.last = st.last_critic_extra.clone();
+        }
         Ok((t, meta.env_meta))
     }
 
@@ -580,7 +685,7 @@ impl Trainer {
         let n = self.cfg.n_envs;
         let (od, ad) = (self.venv.obs_dim(), self.venv.act_dim());
         let gamma = self.cfg.gamma as f32;
-        let mut one_obs = vec![0.0f32; od];
+        let mut one_obs = vec![0.0f32; od + self.extra.dim];
         for step in 0..self.cfg.n_steps {
             let base = step * n;
             self.model.actor.forward(
@@ -589,12 +694,7 @@ impl Trainer {
                 n,
                 &mut self.roll_actor,
             );
-            self.model.critic.forward(
-                self.model.split(&self.params).2,
-                &self.last_obs,
-                n,
-                &mut self.roll_critic,
-            );
+            self.rollout_values(n);
             let log_std = self.model.split(&self.params).1;
             for e in 0..n {
                 let mut logp = 0.0f32;
@@ -611,6 +711,8 @@ impl Trainer {
                 self.buf.values[base + e] = self.roll_critic.output()[e];
             }
             self.buf.obs[base * od..(base + n) * od].copy_from_slice(&self.last_obs);
+            let pd = self.extra.dim;
+            self.buf.critic_extra[base * pd..(base + n) * pd].copy_from_slice(&self.extra.last);
             if self.cfg.bc_coef > 0.0 {
                 self.venv.labels(&mut self.buf.teacher[base * ad..(base + n) * ad], &mut self.has_label);
                 for (w, &h) in self.buf.teacher_w[base..base + n].iter_mut().zip(&self.has_label) {
@@ -639,6 +741,7 @@ impl Trainer {
             let raw = std::mem::take(&mut self.raw_obs);
             self.observe(&raw, true);
             self.raw_obs = raw;
+            self.extra.observe(&self.venv, &self.cfg);
             if self.cfg.normalize_reward {
                 self.rew_norm.step(
                     &self.raw_rewards,
@@ -655,7 +758,8 @@ impl Trainer {
             for e in 0..n {
                 let s = self.steps[e];
                 if s.truncated && !s.terminated {
-                    self.normalize_one(&self.terminal_obs[e * od..(e + 1) * od], &mut one_obs);
+                    self.normalize_one(&self.terminal_obs[e * od..(e + 1) * od], &mut one_obs[..od]);
+                    self.extra.terminal_of(e, &self.cfg, &mut one_obs[od..]);
                     self.model.critic.forward(
                         self.model.split(&self.params).2,
                         &one_obs,
@@ -669,7 +773,7 @@ impl Trainer {
             self.last_obs.copy_from_slice(&self.norm_tmp);
             self.last_episode_starts.copy_from_slice(&self.dones);
         }
-        self.model.critic.forward(self.model.split(&self.params).2, &self.last_obs, n, &mut self.roll_critic);
+        self.rollout_values(n);
         let last_values = self.roll_critic.output().to_vec();
         compute_gae(
             &self.buf.rewards,
@@ -683,6 +787,23 @@ impl Trainer {
             &mut self.buf.advantages,
             &mut self.buf.returns,
         );
+    }
+
+    /// The critic's values of every env's last state, into `roll_critic`.
+    fn rollout_values(&mut self, n: usize) {
+        let input = if self.extra.dim == 0 {
+            &self.last_obs
+        } else {
+            critic_rows(
+                &self.last_obs,
+                &self.extra.last,
+                self.venv.obs_dim(),
+                self.extra.dim,
+                &mut self.extra.rows,
+            );
+            &self.extra.rows
+        };
+        self.model.critic.forward(self.model.split(&self.params).2, input, n, &mut self.roll_critic);
     }
 
     fn current_lr(&self) -> f64 {
@@ -757,6 +878,14 @@ impl Trainer {
                         mb.teacher[k * ad..(k + 1) * ad]
                             .copy_from_slice(&self.buf.teacher[i * ad..(i + 1) * ad]);
                         mb.teacher_w[k] = self.buf.teacher_w[i];
+                    }
+                }
+                let pd = self.extra.dim;
+                if pd > 0 {
+                    mb.critic_obs.clear();
+                    for &i in &self.indices[chunk_start..end] {
+                        mb.critic_obs.extend_from_slice(&self.buf.obs[i * od..(i + 1) * od]);
+                        mb.critic_obs.extend_from_slice(&self.buf.critic_extra[i * pd..(i + 1) * pd]);
                     }
                 }
                 if self.cfg.normalize_advantage {
@@ -887,6 +1016,7 @@ impl Trainer {
             next_eval: self.next_eval,
             next_checkpoint: self.next_checkpoint,
             best_eval: self.best_eval,
+            last_critic_extra: self.extra.last.clone(),
         };
         let meta = CheckpointMeta::new(
             &self.cfg,
@@ -898,6 +1028,7 @@ impl Trainer {
             env_meta.clone(),
             Some(st),
         );
+        let meta = if self.extra.dim > 0 { meta.with_critic_extra(self.extra.rms.clone()) } else { meta };
         checkpoint::save(dir, &self.model, &self.params, Some((&self.adam.m, &self.adam.v)), meta)?;
         Ok(())
     }
@@ -1016,15 +1147,22 @@ mod tests {
             log_std_init: -0.3,
             ..PpoConfig::paper()
         };
-        let model = ActorCritic::new(3, 2, &cfg);
+        // An asymmetric critic (two privileged features after the three observations),
+        // so its input rows are checked too.
+        let model = ActorCritic::asymmetric(3, 2, 2, &cfg);
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let mut params = model.init_params(&cfg, &mut rng);
         for p in params.iter_mut() {
             *p += rng.random_range(-0.3..0.3);
         }
         let b = 8;
+        let obs: Vec<f32> = (0..b * 3).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let extra: Vec<f32> = (0..b * 2).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let mut critic_obs = Vec::new();
+        critic_rows(&obs, &extra, 3, 2, &mut critic_obs);
         let mut mb = Minibatch {
-            obs: (0..b * 3).map(|_| rng.random_range(-1.0..1.0)).collect(),
+            critic_obs,
+            obs,
             actions: (0..b * 2).map(|_| rng.random_range(-1.0..1.0)).collect(),
             old_log_prob: vec![0.0; b],
             old_values: (0..b).map(|_| rng.random_range(-1.0..1.0)).collect(),

@@ -90,11 +90,19 @@ struct Slot {
     has_label: bool,
     /// Whether to ask the env's teacher after every reset and step.
     labels_on: bool,
+    /// The critic's privileged features of the current state, and of the terminal state
+    /// of the episode that just ended (empty when the env has none).
+    extra: Vec<f32>,
+    terminal_extra: Vec<f32>,
 }
 
 impl Slot {
+    /// Everything asked of the env about its current state besides the observation.
     fn relabel(&mut self) {
         self.has_label = self.labels_on && self.env.teacher_action(&mut self.label);
+        if !self.extra.is_empty() {
+            self.env.critic_extra(&mut self.extra);
+        }
     }
     fn reset(&mut self) {
         self.episode_seed = self.rng.next_u64();
@@ -113,6 +121,9 @@ impl Slot {
         self.finished = None;
         if s.done() {
             self.terminal_obs.copy_from_slice(&self.obs);
+            if !self.extra.is_empty() {
+                self.env.critic_extra(&mut self.terminal_extra);
+            }
             self.finished =
                 Some(EpisodeInfo { ret: self.episode_return, len: self.episode_len, success: s.success });
             self.reset();
@@ -143,6 +154,7 @@ pub struct VecEnv {
     slots: Vec<Slot>,
     obs_dim: usize,
     act_dim: usize,
+    extra_dim: usize,
     low: Vec<f32>,
     high: Vec<f32>,
     /// Stepping mode (default [`EnvParallelism::Auto`]).
@@ -167,7 +179,8 @@ impl VecEnv {
         let mut dims = None;
         for i in 0..n {
             let env = make_env(i);
-            let d = (env.obs_dim(), env.act_dim(), env.action_low(), env.action_high());
+            let d =
+                (env.obs_dim(), env.act_dim(), env.action_low(), env.action_high(), env.critic_extra_dim());
             if d.2.len() != d.1
                 || d.3.len() != d.1
                 || d.2.iter().zip(&d.3).any(|(l, h)| l.partial_cmp(h).is_none_or(|o| o.is_gt()))
@@ -197,14 +210,17 @@ impl VecEnv {
                 label: vec![0.0; d.1],
                 has_label: false,
                 labels_on: false,
+                extra: vec![0.0; d.4],
+                terminal_extra: vec![0.0; d.4],
             });
         }
-        let (obs_dim, act_dim, low, high) =
+        let (obs_dim, act_dim, low, high, extra_dim) =
             dims.ok_or_else(|| PpoError::Env("need at least one env".into()))?;
         Ok(VecEnv {
             slots,
             obs_dim,
             act_dim,
+            extra_dim,
             low,
             high,
             parallelism: EnvParallelism::Auto,
@@ -229,6 +245,22 @@ impl VecEnv {
     /// Action size.
     pub fn act_dim(&self) -> usize {
         self.act_dim
+    }
+    /// Length of the critic's privileged features (0: none).
+    pub fn extra_dim(&self) -> usize {
+        self.extra_dim
+    }
+    /// Each env's privileged critic features of its current state, row-major into `out`
+    /// (`len * extra_dim`), and of the terminal state for envs whose episode just ended
+    /// into `terminal` (other rows untouched).
+    pub fn critic_extras(&self, out: &mut [f32], terminal: &mut [f32]) {
+        let d = self.extra_dim;
+        for (i, s) in self.slots.iter().enumerate() {
+            out[i * d..(i + 1) * d].copy_from_slice(&s.extra);
+            if s.finished.is_some() {
+                terminal[i * d..(i + 1) * d].copy_from_slice(&s.terminal_extra);
+            }
+        }
     }
     /// Lower action bounds.
     pub fn low(&self) -> &[f32] {

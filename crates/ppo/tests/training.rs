@@ -327,3 +327,97 @@ fn an_io_error_names_the_file_once_and_keeps_the_os_error_as_its_source() {
     assert!(top.contains(&missing.display().to_string()), "{top}");
     assert!(!source.is_empty() && !top.contains(&source), "top `{top}`, source `{source}`");
 }
+
+/// Reward `h` every step for 10 steps, where the bit `h` is drawn at reset and shown only
+/// to the critic (the observation is the time): only an asymmetric critic can predict
+/// the return.
+struct Hidden {
+    h: f32,
+    t: u32,
+    show: bool,
+}
+
+impl Env for Hidden {
+    fn obs_dim(&self) -> usize {
+        1
+    }
+    fn act_dim(&self) -> usize {
+        1
+    }
+    fn action_low(&self) -> Vec<f32> {
+        vec![-1.0]
+    }
+    fn action_high(&self) -> Vec<f32> {
+        vec![1.0]
+    }
+    fn reset(&mut self, seed: u64, obs: &mut [f32]) {
+        self.h = (seed % 2) as f32;
+        self.t = 0;
+        obs[0] = 0.0;
+    }
+    fn step(&mut self, _action: &[f32], obs: &mut [f32]) -> trinav_ppo::Step {
+        self.t += 1;
+        obs[0] = self.t as f32 / 10.0;
+        // Every fourth episode is cut short, so the bootstrap reads terminal features.
+        let truncated = self.h == 0.0 && self.t >= 7;
+        trinav_ppo::Step { reward: self.h, terminated: self.t >= 10, truncated, success: None }
+    }
+    fn critic_extra_dim(&self) -> usize {
+        if self.show {
+            2
+        } else {
+            0
+        }
+    }
+    fn critic_extra(&self, out: &mut [f32]) {
+        out[0] = self.h;
+        out[1] = self.t as f32 / 10.0;
+    }
+}
+
+fn hidden_factory(show: bool) -> Box<trinav_ppo::EnvFactory> {
+    Box::new(move |_i: usize| Box::new(Hidden { h: 0.0, t: 0, show }) as Box<dyn Env>)
+}
+
+#[test]
+fn asymmetric_critic_predicts_from_privileged_features_the_actor_never_sees() {
+    let cfg = PpoConfig { normalize_reward: false, ..small_cfg() };
+    let total = 30 * 3 * 64;
+    let ev = |show: bool| {
+        let mut t = Trainer::new(cfg.clone(), hidden_factory(show), None, 2).unwrap();
+        let logs: Vec<_> = (0..30).map(|_| t.update(total).unwrap()).collect();
+        logs[25..].iter().map(|l| l.explained_variance).sum::<f64>() / 5.0
+    };
+    let (with, without) = (ev(true), ev(false));
+    assert!(with > 0.8, "explained variance with the hidden bit: {with}");
+    assert!(without < 0.5, "explained variance without it: {without}");
+
+    // Exact resume, and a deployed policy the size of a symmetric one.
+    let dir = tmp_dir("resume-asym");
+    let mut straight = Trainer::new(cfg.clone(), hidden_factory(true), None, 4).unwrap();
+    for _ in 0..5 {
+        straight.update(total).unwrap();
+    }
+    let mut first = Trainer::new(cfg.clone(), hidden_factory(true), None, 4).unwrap();
+    for _ in 0..2 {
+        first.update(total).unwrap();
+    }
+    first.save_checkpoint(&dir.join("ck"), &serde_json::Value::Null).unwrap();
+    let (mut resumed, _) = Trainer::resume(&dir.join("ck"), hidden_factory(true), None).unwrap();
+    for _ in 2..5 {
+        resumed.update(total).unwrap();
+    }
+    assert!(resumed.params() == straight.params(), "resumed asymmetric run differs");
+    let policy = Policy::load(&dir.join("ck")).unwrap();
+    policy.check_dims(1, 1).unwrap();
+    let symmetric = trinav_ppo::ActorCritic::new(1, 1, &cfg);
+    assert_eq!(first.model().actor_param_count(), symmetric.actor_param_count());
+    assert_eq!(first.model().critic.input_dim(), 3);
+    // A checkpoint's critic must match the env's privileged features.
+    match Trainer::resume(&dir.join("ck"), hidden_factory(false), None) {
+        Err(PpoError::Checkpoint(CheckpointError::Mismatch { field, .. })) => {
+            assert_eq!(field, "critic_extra_dim")
+        }
+        other => panic!("expected a mismatch, got {:?}", other.map(|_| ())),
+    }
+}
