@@ -18,7 +18,8 @@
 #        names the binary; JOBS (default 2) the trainings run side by side; STEPS (default
 #        1000000) the budget; SUITES (default "paper") the suites and families whose
 #        validation layouts are flown, each into its own folder (validation-V, or
-#        validation-V-SUITE for a suite other than paper). TEACHER may carry a suffix naming
+#        validation-V-SUITE for a suite other than paper); CANDIDATES (default "best mid
+#        last") the checkpoints flown. TEACHER may carry a suffix naming
 #        another world distribution: oracle-mix reads PRESET-teacher-oracle-mix.toml.
 set -euo pipefail
 out=$1
@@ -28,6 +29,7 @@ bin=${TRINAV:-target/release/trinav}
 jobs=${JOBS:-2}
 steps=${STEPS:-1000000}
 read -r -a suites <<< "${SUITES:-paper}"
+read -r -a candidates <<< "${CANDIDATES:-best mid last}"
 mkdir -p "$out"
 for v in "$@"; do
   IFS=: read -r p k c <<< "$v"
@@ -49,7 +51,10 @@ for v in "$@"; do
     ck="$out/$p-$k-$c-s$s/checkpoints"
     # The first periodic checkpoint at or after half the budget (checkpoints fall on whole updates).
     mid=$(ls "$ck" | sed -n 's/^step-//p' | sort -n | awk -v h=$((steps / 2)) '$1 >= h { print "step-" $1; exit }')
-    for name in best "$mid" last; do methods+=",policy:$ck/$name"; done
+    for name in "${candidates[@]}"; do
+      case $name in mid) name=$mid ;; esac
+      methods+=",policy:$ck/$name"
+    done
   done
   for suite in "${suites[@]}"; do
     val="$out/validation-$p-$k-$c"
