@@ -14,14 +14,18 @@ bin=${2:-target/release/trinav}
 seeds=(1 2 3 4)
 presets=(paper-standard paper-enhanced paper-nomap paper-nomap-sshape)
 mkdir -p "$out"
-# train PRESET SEED...: 1M steps per seed into $out/PRESET-sSEED, two trainings at a time
-# (one per core); a seed whose best checkpoint exists is not trained again.
+# train PRESET SEED...: the preset's budget (1M steps) per seed into
+# $out/PRESET-sSEED, two trainings at a time (one per core); a seed with a checkpoint
+# resumes from it (bit-identically) and a finished one returns at once.
 train() {
   local p=$1 s
   shift
   for s in "$@"; do
-    if [ ! -f "$out/$p-s$s/checkpoints/best/model.json" ]; then
-      RAYON_NUM_THREADS=1 "$bin" train --preset "$p" --seed "$s" --steps 1000000 \
+    if [ -f "$out/$p-s$s/checkpoints/last/model.json" ]; then
+      RAYON_NUM_THREADS=1 "$bin" train --preset "$p" --resume "$out/$p-s$s/checkpoints/last" \
+        --out "$out/$p-s$s" --no-progress &
+    else
+      RAYON_NUM_THREADS=1 "$bin" train --preset "$p" --seed "$s" \
         --out "$out/$p-s$s" --no-progress &
     fi
     while [ "$(jobs -rp | wc -l)" -ge 2 ]; do sleep 1; done
@@ -36,6 +40,17 @@ best_on_validation() {
     --methods "$2" --out "$3" --restart --quiet > /dev/null
   awk -F, 'NR > 1 { s[$1] += $6; n[$1]++ } END { for (m in s) printf "%.6f %s\n", s[m] / n[m], m }' \
     "$3/summary.csv" | sort -k1,1nr -k2,2 | tee "$3/ranking.txt" | head -1
+}
+# best_over_suites "SUITES" METHODS DIR: best_on_validation on each suite into DIR-SUITE,
+# then DIR/ranking.txt ranks the candidates by their mean over the suites (each suite
+# weighs the same) and its first line is printed.
+best_over_suites() {
+  local suite
+  mkdir -p "$3"
+  for suite in $1; do best_on_validation "$suite" "$2" "$3-$suite" > /dev/null; done
+  for suite in $1; do cat "$3-$suite/ranking.txt"; done |
+    awk '{ s[$2] += $1; n[$2]++ } END { for (m in s) printf "%.6f %s\n", s[m] / n[m], m }' |
+    sort -k1,1nr -k2,2 | tee "$3/ranking.txt" | head -1
 }
 # install PRESET RANKING_LINE: copies the checkpoint a "score policy:DIR[+sshape]" line
 # names, and its run's progress.csv, into policies/PRESET/.
@@ -98,9 +113,10 @@ install "$p" "$(head -1 "$out/validation-$p/ranking.txt")"
 # The imitation presets (docs/training.md, "Imitating the oracle"): paper-standard-dagger
 # and paper-enhanced-dagger (the paper's actor and state; the two train identically, a
 # given seed gives the same weights, and the enhanced one flies with S-shape) and trinav
-# (ppo-trinav). Seeds 1-4, 1M steps each; the last checkpoint of each seed flies the
-# calibrated paper suite's validation layouts (1000-1047 x 4 targets, six congested
-# cells), and the seed with the highest mean success ships.
+# (ppo-trinav, trained over the world families). Seeds 1-4; the last checkpoint of each
+# seed flies the calibrated paper suite's validation layouts (1000-1047 x 4 targets, six
+# congested cells), trinav's also those of the forest, walls, arena and traffic families,
+# and the seed with the highest mean success ships.
 imitation=(paper-standard-dagger paper-enhanced-dagger trinav)
 for p in "${imitation[@]}"; do train "$p" "${seeds[@]}"; done
 wait
@@ -109,7 +125,11 @@ for p in "${imitation[@]}"; do
   [ "$p" = paper-enhanced-dagger ] && suffix="+sshape"
   methods=""
   for s in "${seeds[@]}"; do methods+="${methods:+,}policy:$out/$p-s$s/checkpoints/last$suffix"; done
-  best=$(best_on_validation paper "$methods" "$out/validation-$p")
+  if [ "$p" = trinav ]; then
+    best=$(best_over_suites "paper forest walls arena traffic" "$methods" "$out/validation-$p")
+  else
+    best=$(best_on_validation paper "$methods" "$out/validation-$p")
+  fi
   echo "$p: best on validation: $best"
   install "$p" "$best"
 done

@@ -107,17 +107,21 @@ pub const MAP_COVERAGE_M: f64 = 2.0;
 /// recipe was measured with (docs/training.md).
 pub const AVOID_COVERAGE_M: f64 = 4.0;
 
+/// The suites and families `trinav` trains over, one drawn per episode.
+pub const TRINAV_SUITES: [Suite; 6] =
+    [Suite::Paper, Suite::Dense, Suite::Forest, Suite::Walls, Suite::Arena, Suite::Traffic];
+
 /// The long budget used for the shipped policies.
 pub const LONG_STEPS: u64 = 1_000_000;
 
 /// Looks up a preset by name.
 pub fn preset(name: &str) -> Option<Preset> {
-    let cells = [SuiteSize::S5, SuiteSize::S20]
+    let cells: Vec<(SuiteSize, Level)> = [SuiteSize::S5, SuiteSize::S20]
         .into_iter()
         .flat_map(|s| [Level::Low, Level::Moderate, Level::High].into_iter().map(move |l| (s, l)))
         .collect();
     let base = NavEnvConfig {
-        world: WorldDistribution::Suite { suite: Suite::Dense, cells },
+        world: WorldDistribution::Suite { suite: Suite::Dense, cells: cells.clone() },
         reward: RewardConfig { r_bar: 50.0, ..RewardConfig::default() },
         ..NavEnvConfig::default()
     };
@@ -157,6 +161,12 @@ pub fn preset(name: &str) -> Option<Preset> {
         env.signed_bearing = true;
         env.map_with_ranges = true;
         env.randomization.blocker = Some(crate::config::Blocker::default());
+    }
+    if name == "trinav" {
+        // Domain randomisation over kinds of world: a policy trained on cylinders alone
+        // never sees a wall or a thin post, and fails among them (docs/training.md,
+        // "Training over the world families").
+        env.world = WorldDistribution::Mix { suites: TRINAV_SUITES.to_vec(), cells };
     }
     if name == "trinav-lab" {
         // The paper's real-world setting: "the policy was trained from scratch to adapt to
@@ -219,7 +229,7 @@ mod tests {
         avoid.map_with_ranges = false;
         assert_eq!(avoid, std.env);
         // The -dagger presets are their paper variant plus the teacher and the imitation
-        // term; trinav is trinav-avoid plus the same.
+        // term; trinav is trinav-avoid plus the same, trained over the families.
         for (dagger, paper) in [
             ("paper-standard-dagger", "paper-standard"),
             ("paper-enhanced-dagger", "paper-enhanced"),
@@ -228,6 +238,10 @@ mod tests {
             let (d, p) = (preset(dagger).unwrap(), preset(paper).unwrap());
             let mut env = d.env.clone();
             assert_eq!(env.teacher.take(), Some(TeacherConfig::default()), "{dagger}");
+            if let WorldDistribution::Mix { suites, cells } = &env.world {
+                assert_eq!((dagger, suites.as_slice()), ("trinav", TRINAV_SUITES.as_slice()));
+                env.world = WorldDistribution::Suite { suite: Suite::Dense, cells: cells.clone() };
+            }
             assert_eq!(env, p.env, "{dagger}");
             assert_eq!(d.ppo, imitation_ppo());
             assert_eq!(d.execution_sshape, p.execution_sshape);
