@@ -5,11 +5,27 @@
 pub const HALF_LN_2PI: f32 = 0.918_938_5;
 
 /// Log-density of `action` under a diagonal Gaussian (`mean`, `log_std`), summed over
-/// dimensions (SB3 `DiagGaussianDistribution.log_prob`).
+/// dimensions (SB3 `DiagGaussianDistribution.log_prob`), in the inverse-variance form the
+/// loss gradient shares: `sum_j -0.5 d_j^2 / sigma_j^2 - log_std_j - ln(2 pi)/2` with
+/// `d = action - mean` and `1 / sigma^2 = exp(-2 log_std)`. The trainer's ratios depend on
+/// this exact rounding, so it is part of the contract.
 pub fn gaussian_log_prob(action: &[f32], mean: &[f32], log_std: &[f32]) -> f32 {
     let mut s = 0.0f32;
     for ((a, m), ls) in action.iter().zip(mean).zip(log_std) {
-        let z = (a - m) * (-ls).exp();
+        let d = a - m;
+        let iv = (-2.0 * ls).exp();
+        s += -0.5 * d * d * iv - ls - HALF_LN_2PI;
+    }
+    s
+}
+
+/// Log-density of the action `mean + exp(log_std) * z` drawn with standard normal noise
+/// `z`, summed over dimensions: `sum_j -0.5 z_j^2 - log_std_j - ln(2 pi)/2`. Equal to
+/// [`gaussian_log_prob`] of that action up to rounding; rollouts store this one, as SB3
+/// does, since it needs neither the action nor a division.
+pub fn gaussian_log_prob_of_noise(z: &[f32], log_std: &[f32]) -> f32 {
+    let mut s = 0.0f32;
+    for (z, ls) in z.iter().zip(log_std) {
         s += -0.5 * z * z - ls - HALF_LN_2PI;
     }
     s
@@ -93,17 +109,35 @@ pub fn explained_variance(y_pred: &[f32], y_true: &[f32]) -> f64 {
 mod tests {
     use super::*;
 
-    #[test]
-    fn log_prob_matches_closed_form() {
+    /// `ln N(x; mu, sigma)` in f64 from the density's definition.
+    fn closed_form_log_prob(a: &[f32], m: &[f32], ls: &[f32]) -> f64 {
         // N(x; mu, sigma) = exp(-(x-mu)^2 / (2 sigma^2)) / (sigma sqrt(2 pi))
-        let (a, m, ls) = ([0.3f32, -1.2], [0.1f32, 0.5], [0.2f32, -0.7]);
         let mut expect = 0.0f64;
-        for i in 0..2 {
+        for i in 0..a.len() {
             let s = (ls[i] as f64).exp();
             let d = (a[i] - m[i]) as f64;
             expect += (-(d * d) / (2.0 * s * s)).exp().ln() - (s * (2.0 * std::f64::consts::PI).sqrt()).ln();
         }
+        expect
+    }
+
+    #[test]
+    fn log_prob_matches_closed_form() {
+        let (a, m, ls) = ([0.3f32, -1.2], [0.1f32, 0.5], [0.2f32, -0.7]);
+        let expect = closed_form_log_prob(&a, &m, &ls);
         assert!((gaussian_log_prob(&a, &m, &ls) as f64 - expect).abs() < 1e-5);
+    }
+
+    #[test]
+    fn log_prob_of_the_noise_is_the_log_prob_of_the_action_it_draws() {
+        let (m, ls, z) = ([0.1f32, 0.5, -2.0], [0.2f32, -0.7, -1.5], [0.8f32, -1.9, 0.05]);
+        let a: Vec<f32> = (0..3).map(|j| m[j] + ls[j].exp() * z[j]).collect();
+        let lp = gaussian_log_prob_of_noise(&z, &ls) as f64;
+        assert!((lp - closed_form_log_prob(&a, &m, &ls)).abs() < 1e-5);
+        assert!((lp - gaussian_log_prob(&a, &m, &ls) as f64).abs() < 1e-5);
+        // At the mean the noise is 0 and the density its peak, 1 / (sigma sqrt(2 pi)).
+        let peak = gaussian_log_prob_of_noise(&[0.0], &[0.4]) as f64;
+        assert!((peak + 0.4 + 0.5 * (2.0 * std::f64::consts::PI).ln()).abs() < 1e-6);
     }
 
     #[test]

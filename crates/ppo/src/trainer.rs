@@ -15,7 +15,10 @@ use crate::env::{Env, EnvFactory, Step};
 use crate::error::{CheckpointError, PpoError};
 use crate::gae::compute_gae;
 use crate::log::{CsvLog, COLUMNS};
-use crate::loss::{clipped_surrogate, clipped_value, explained_variance, normalize_advantages, HALF_LN_2PI};
+use crate::loss::{
+    clipped_surrogate, clipped_value, explained_variance, gaussian_entropy, gaussian_log_prob,
+    gaussian_log_prob_of_noise, normalize_advantages, HALF_LN_2PI,
+};
 use crate::mlp::MlpWorkspace;
 use crate::model::ActorCritic;
 use crate::normalize::{normalize_obs, RewardNormalizer, RunningMeanStd};
@@ -248,13 +251,8 @@ pub(crate) fn minibatch_gradient(
         // Gradient w.r.t. the mean is written in place of the output (after reading it).
         let out_len = b * a;
         for i in 0..b {
-            let mut logp = 0.0f32;
-            for j in 0..a {
-                let mu = wa.output()[i * a + j];
-                let d = mb.actions[i * a + j] - mu;
-                let iv = if a <= 16 { inv_var[j] } else { (-2.0 * pls[j]).exp() };
-                logp += -0.5 * d * d * iv - pls[j] - HALF_LN_2PI;
-            }
+            let row = i * a..(i + 1) * a;
+            let logp = gaussian_log_prob(&mb.actions[row.clone()], &wa.output()[row], pls);
             let log_ratio = logp - mb.old_log_prob[i];
             let ratio = log_ratio.exp();
             let (surr, dsurr) = clipped_surrogate(ratio, mb.advantages[i], c.clip);
@@ -297,7 +295,7 @@ pub(crate) fn minibatch_gradient(
                 }
             }
         }
-        let entropy: f32 = pls.iter().map(|ls| 0.5 + HALF_LN_2PI + ls).sum();
+        let entropy = gaussian_entropy(pls);
         for g in gls.iter_mut() {
             *g -= c.ent_coef * c.ppo_w;
         }
@@ -438,6 +436,7 @@ pub struct Trainer {
     finished: Vec<Option<EpisodeInfo>>,
     has_label: Vec<bool>,
     clipped_actions: Vec<f32>,
+    noise: Vec<f32>,
     raw_rewards: Vec<f32>,
     dones: Vec<bool>,
     norm_rewards: Vec<f32>,
@@ -513,6 +512,7 @@ impl Trainer {
             finished: vec![None; n],
             has_label: vec![false; n],
             clipped_actions: vec![0.0; n * ad],
+            noise: vec![0.0; ad],
             raw_rewards: vec![0.0; n],
             dones: vec![false; n],
             norm_rewards: vec![0.0; n],
@@ -697,17 +697,16 @@ impl Trainer {
             self.rollout_values(n);
             let log_std = self.model.split(&self.params).1;
             for e in 0..n {
-                let mut logp = 0.0f32;
                 #[allow(clippy::needless_range_loop)]
                 for j in 0..ad {
                     let mu = self.roll_actor.output()[e * ad + j];
                     let z: f32 = StandardNormal.sample(self.venv.rng_mut(e));
                     let act = mu + log_std[j].exp() * z;
-                    logp += -0.5 * z * z - log_std[j] - HALF_LN_2PI;
+                    self.noise[j] = z;
                     self.buf.actions[(base + e) * ad + j] = act;
                     self.clipped_actions[e * ad + j] = act.clamp(self.venv.low()[j], self.venv.high()[j]);
                 }
-                self.buf.log_probs[base + e] = logp;
+                self.buf.log_probs[base + e] = gaussian_log_prob_of_noise(&self.noise, log_std);
                 self.buf.values[base + e] = self.roll_critic.output()[e];
             }
             self.buf.obs[base * od..(base + n) * od].copy_from_slice(&self.last_obs);
