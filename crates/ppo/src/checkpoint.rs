@@ -15,6 +15,7 @@ use crate::config::PpoConfig;
 use crate::error::CheckpointError;
 use crate::model::ActorCritic;
 use crate::normalize::{RewardNormalizer, RunningMeanStd};
+use crate::trainer::{Bookkeeping, Progress};
 use crate::vec_env::{EnvSlotState, RngState};
 
 /// Identifier in `format`.
@@ -31,14 +32,10 @@ pub const SIDECAR_FILE: &str = "model.json";
 pub struct TrainingState {
     /// Trainer seed.
     pub seed: u64,
-    /// Run length (learning-rate schedule horizon).
-    pub total_timesteps: u64,
-    /// Env steps done.
-    pub num_timesteps: u64,
-    /// Epochs run.
-    pub n_updates: u64,
-    /// Updates run.
-    pub iteration: u64,
+    /// Run length, env steps, epochs and updates (keys `total_timesteps`,
+    /// `num_timesteps`, `n_updates`, `iteration`).
+    #[serde(flatten)]
+    pub progress: Progress,
     /// Adam step count.
     pub adam_t: u64,
     /// Minibatch shuffling stream.
@@ -51,14 +48,10 @@ pub struct TrainingState {
     pub last_obs: Vec<f32>,
     /// Whether each env's last observation starts an episode.
     pub last_episode_starts: Vec<bool>,
-    /// Last 100 finished episodes (raw return, length).
-    pub ep_info: Vec<(f64, u64)>,
-    /// Next evaluation threshold (env steps).
-    pub next_eval: u64,
-    /// Next periodic checkpoint threshold.
-    pub next_checkpoint: u64,
-    /// Best evaluation so far.
-    pub best_eval: Option<f64>,
+    /// Recent episodes, the evaluation and checkpoint schedule and the best evaluation
+    /// (keys `ep_info`, `next_eval`, `next_checkpoint`, `best_eval`).
+    #[serde(flatten)]
+    pub bookkeeping: Bookkeeping,
     /// Normalised privileged critic features of the last state per env (asymmetric
     /// critic only).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]

@@ -53,6 +53,27 @@ pub fn normalize_obs(rms: &RunningMeanStd, raw: &[f32], clip: f64, eps: f64, out
     }
 }
 
+/// `VecNormalize`'s treatment of a batch of new observations (rows of `rms.dim()`):
+/// updates `rms` with them (their f64 copies go to `tmp`), then normalises each row into
+/// `out` with the updated statistics.
+pub fn observe_batch(
+    rms: &mut RunningMeanStd,
+    raw: &[f32],
+    clip: f64,
+    eps: f64,
+    tmp: &mut [f64],
+    out: &mut [f32],
+) {
+    for (d, s) in tmp.iter_mut().zip(raw) {
+        *d = *s as f64;
+    }
+    rms.update(tmp);
+    let dim = rms.dim();
+    for (o, r) in out.chunks_exact_mut(dim).zip(raw.chunks_exact(dim)) {
+        normalize_obs(rms, r, clip, eps, o);
+    }
+}
+
 /// Reward normaliser: keeps the discounted return of each env and divides rewards by the
 /// running std of that return, clipping to `+-clip` (SB3 `VecNormalize` with
 /// `norm_reward=True`; the mean is not subtracted).

@@ -1,0 +1,305 @@
+//! The loss and full gradient of one minibatch: clipped surrogate, entropy and the
+//! imitation term on the actor, the (clipped) value loss on the critic.
+
+use crate::loss::{clipped_surrogate, clipped_value, gaussian_entropy, gaussian_log_prob, HALF_LN_2PI};
+use crate::mlp::MlpWorkspace;
+use crate::model::ActorCritic;
+
+use super::rollout::RolloutBuffer;
+
+/// Loss coefficients for one minibatch.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct LossCoefs {
+    pub clip: f32,
+    pub clip_vf: Option<f32>,
+    pub ent_coef: f32,
+    pub vf_coef: f32,
+    /// Current weight of the imitation term (0: none).
+    pub bc: f32,
+    /// The imitation term is the teacher action's negative log-likelihood (else the
+    /// squared gap of the mean).
+    pub bc_nll: bool,
+    /// Weight of the surrogate and entropy terms (1 except while handing over).
+    pub ppo_w: f32,
+}
+
+/// Per-minibatch statistics (summed over an update's minibatches for its log).
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct MbStats {
+    pub pg_loss: f64,
+    pub value_loss: f64,
+    pub entropy_loss: f64,
+    pub loss: f64,
+    pub approx_kl: f64,
+    pub clip_fraction: f64,
+    pub bc_loss: f64,
+}
+
+impl MbStats {
+    /// Adds `s`'s statistics (not the total loss, which the log takes from the last
+    /// minibatch).
+    pub fn accumulate(&mut self, s: &MbStats) {
+        self.pg_loss += s.pg_loss;
+        self.value_loss += s.value_loss;
+        self.entropy_loss += s.entropy_loss;
+        self.clip_fraction += s.clip_fraction;
+        self.approx_kl += s.approx_kl;
+        self.bc_loss += s.bc_loss;
+    }
+}
+
+/// A minibatch, contiguous.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct Minibatch {
+    pub obs: Vec<f32>,
+    pub actions: Vec<f32>,
+    pub old_log_prob: Vec<f32>,
+    pub old_values: Vec<f32>,
+    pub advantages: Vec<f32>,
+    pub returns: Vec<f32>,
+    /// Teacher actions (`act_dim` per sample) and their weights (1 labelled, 0 not);
+    /// filled only while imitating.
+    pub teacher: Vec<f32>,
+    pub teacher_w: Vec<f32>,
+    /// The critic's input rows `[obs | privileged features]` (asymmetric critic only;
+    /// empty: the critic reads `obs`).
+    pub critic_obs: Vec<f32>,
+}
+
+impl Minibatch {
+    /// What the critic reads.
+    fn critic_input(&self) -> &[f32] {
+        if self.critic_obs.is_empty() {
+            &self.obs
+        } else {
+            &self.critic_obs
+        }
+    }
+
+    /// Copies the samples `idx` of `buf` (observation, action and privileged feature
+    /// sizes `od`, `ad`, `pd`), with the teacher's labels when `imitate`.
+    pub(super) fn gather(
+        &mut self,
+        buf: &RolloutBuffer,
+        idx: &[usize],
+        od: usize,
+        ad: usize,
+        pd: usize,
+        imitate: bool,
+    ) {
+        let bsz = idx.len();
+        self.obs.resize(bsz * od, 0.0);
+        self.actions.resize(bsz * ad, 0.0);
+        for v in [&mut self.old_log_prob, &mut self.old_values, &mut self.advantages, &mut self.returns] {
+            v.resize(bsz, 0.0);
+        }
+        for (k, &i) in idx.iter().enumerate() {
+            self.obs[k * od..(k + 1) * od].copy_from_slice(&buf.obs[i * od..(i + 1) * od]);
+            self.actions[k * ad..(k + 1) * ad].copy_from_slice(&buf.actions[i * ad..(i + 1) * ad]);
+            self.old_log_prob[k] = buf.log_probs[i];
+            self.old_values[k] = buf.values[i];
+            self.advantages[k] = buf.advantages[i];
+            self.returns[k] = buf.returns[i];
+        }
+        if imitate {
+            self.teacher.resize(bsz * ad, 0.0);
+            self.teacher_w.resize(bsz, 0.0);
+            for (k, &i) in idx.iter().enumerate() {
+                self.teacher[k * ad..(k + 1) * ad].copy_from_slice(&buf.teacher[i * ad..(i + 1) * ad]);
+                self.teacher_w[k] = buf.teacher_w[i];
+            }
+        }
+        if pd > 0 {
+            self.critic_obs.clear();
+            for &i in idx {
+                self.critic_obs.extend_from_slice(&buf.obs[i * od..(i + 1) * od]);
+                self.critic_obs.extend_from_slice(&buf.critic_extra[i * pd..(i + 1) * pd]);
+            }
+        }
+    }
+}
+
+/// Scratch for gradient computation.
+#[derive(Debug, Clone)]
+pub(crate) struct GradWorkspace {
+    pub actor: MlpWorkspace,
+    pub critic: MlpWorkspace,
+    /// `exp(-2 log_std)` per action dimension.
+    inv_var: Vec<f32>,
+}
+
+impl GradWorkspace {
+    pub fn new(model: &ActorCritic, batch: usize) -> Self {
+        GradWorkspace {
+            actor: model.actor.workspace(batch),
+            critic: model.critic.workspace(batch),
+            inv_var: vec![0.0; model.act_dim()],
+        }
+    }
+}
+
+/// The actor's half of [`MbStats`].
+struct ActorStats {
+    pg_loss: f64,
+    entropy_loss: f64,
+    approx_kl: f64,
+    clip_fraction: f64,
+    bc_loss: f64,
+}
+
+/// Loss and full gradient of one minibatch (actor and critic on two rayon tasks; each
+/// computes the same thing whatever the thread count). `grads` is overwritten.
+pub(crate) fn minibatch_gradient(
+    model: &ActorCritic,
+    params: &[f32],
+    mb: &Minibatch,
+    c: LossCoefs,
+    ws: &mut GradWorkspace,
+    grads: &mut [f32],
+) -> MbStats {
+    let (pa, pls, pc) = model.split(params);
+    let (ga, gls, gc) = model.split_mut(grads);
+    let GradWorkspace { actor: wa, critic: wc, inv_var } = ws;
+    let (a, value_loss) = rayon::join(
+        || actor_loss_grad(model, (pa, pls), (ga, gls), mb, c, (wa, inv_var)),
+        || critic_loss_grad(model, pc, gc, mb, c, wc),
+    );
+    MbStats {
+        pg_loss: a.pg_loss,
+        value_loss,
+        entropy_loss: a.entropy_loss,
+        loss: c.ppo_w as f64 * (a.pg_loss + c.ent_coef as f64 * a.entropy_loss)
+            + c.vf_coef as f64 * value_loss
+            + c.bc as f64 * a.bc_loss,
+        approx_kl: a.approx_kl,
+        clip_fraction: a.clip_fraction,
+        bc_loss: a.bc_loss,
+    }
+}
+
+/// The actor's terms (surrogate, imitation, entropy) and their gradient with respect to
+/// the actor's weights and the log std (`(ga, gls)`, overwritten).
+fn actor_loss_grad(
+    model: &ActorCritic,
+    (pa, pls): (&[f32], &[f32]),
+    (ga, gls): (&mut [f32], &mut [f32]),
+    mb: &Minibatch,
+    c: LossCoefs,
+    (wa, inv_var): (&mut MlpWorkspace, &mut [f32]),
+) -> ActorStats {
+    let b = mb.returns.len();
+    model.actor.forward(pa, &mb.obs, b, wa);
+    for (iv, ls) in inv_var.iter_mut().zip(pls) {
+        *iv = (-2.0 * ls).exp();
+    }
+    gls.fill(0.0);
+    let (pg_sum, kl, clipped) = surrogate_grad(mb, c, pls, inv_var, wa, gls);
+    let bc_sum = if c.bc > 0.0 { imitation_grad(mb, c, pls, inv_var, wa, gls) } else { 0.0 };
+    let entropy = gaussian_entropy(pls);
+    for g in gls.iter_mut() {
+        *g -= c.ent_coef * c.ppo_w;
+    }
+    model.actor.backward(pa, &mb.obs, wa, ga);
+    ActorStats {
+        pg_loss: -pg_sum / b as f64,
+        entropy_loss: -(entropy as f64),
+        approx_kl: kl / b as f64,
+        clip_fraction: clipped as f64 / b as f64,
+        bc_loss: bc_sum / b as f64,
+    }
+}
+
+/// The clipped surrogate over the minibatch: its gradient with respect to the mean goes
+/// to the actor's output gradient, with respect to the log std is added to `gls`.
+/// Returns (sum of surrogates, sum of `(r - 1) - log r`, clipped samples).
+fn surrogate_grad(
+    mb: &Minibatch,
+    c: LossCoefs,
+    pls: &[f32],
+    inv_var: &[f32],
+    wa: &mut MlpWorkspace,
+    gls: &mut [f32],
+) -> (f64, f64, usize) {
+    let (a, b) = (pls.len(), mb.returns.len());
+    let inv_b = 1.0 / b as f32;
+    let (mut pg_sum, mut kl, mut clipped) = (0.0f64, 0.0f64, 0usize);
+    for i in 0..b {
+        let row = i * a..(i + 1) * a;
+        let logp = gaussian_log_prob(&mb.actions[row.clone()], &wa.output()[row], pls);
+        let log_ratio = logp - mb.old_log_prob[i];
+        let ratio = log_ratio.exp();
+        let (surr, dsurr) = clipped_surrogate(ratio, mb.advantages[i], c.clip);
+        pg_sum += surr as f64;
+        kl += ((ratio - 1.0) - log_ratio) as f64;
+        if (ratio - 1.0).abs() > c.clip {
+            clipped += 1;
+        }
+        let dlogp = -inv_b * dsurr * ratio * c.ppo_w;
+        for j in 0..a {
+            let mu = wa.output()[i * a + j];
+            let d = mb.actions[i * a + j] - mu;
+            gls[j] += dlogp * (d * d * inv_var[j] - 1.0);
+            wa.output_grad_mut()[i * a + j] = dlogp * d * inv_var[j];
+        }
+    }
+    (pg_sum, kl, clipped)
+}
+
+/// Gradients of `bc * mean_i w_i l_i`, added to the surrogate's: `l = |mu - a*|^2` (mean
+/// only), or `l = -log N(a*; mu, sigma)` (mean and log sigma). Returns `sum_i w_i l_i`.
+fn imitation_grad(
+    mb: &Minibatch,
+    c: LossCoefs,
+    pls: &[f32],
+    inv_var: &[f32],
+    wa: &mut MlpWorkspace,
+    gls: &mut [f32],
+) -> f64 {
+    let (a, b) = (pls.len(), mb.returns.len());
+    let inv_b = 1.0 / b as f32;
+    let mut bc_sum = 0.0f64;
+    for i in 0..b {
+        let w = mb.teacher_w[i];
+        if w == 0.0 {
+            continue;
+        }
+        for j in 0..a {
+            let d = wa.output()[i * a + j] - mb.teacher[i * a + j];
+            let k = c.bc * w * inv_b;
+            if c.bc_nll {
+                let iv = inv_var[j];
+                bc_sum += (w * (0.5 * d * d * iv + pls[j] + HALF_LN_2PI)) as f64;
+                wa.output_grad_mut()[i * a + j] += k * d * iv;
+                gls[j] += k * (1.0 - d * d * iv);
+            } else {
+                bc_sum += (w * d * d) as f64;
+                wa.output_grad_mut()[i * a + j] += k * 2.0 * d;
+            }
+        }
+    }
+    bc_sum
+}
+
+/// The value loss `mean((R - V')^2)` and its gradient with respect to the critic's
+/// weights (`gc`, overwritten).
+fn critic_loss_grad(
+    model: &ActorCritic,
+    pc: &[f32],
+    gc: &mut [f32],
+    mb: &Minibatch,
+    c: LossCoefs,
+    wc: &mut MlpWorkspace,
+) -> f64 {
+    let b = mb.returns.len();
+    model.critic.forward(pc, mb.critic_input(), b, wc);
+    let mut vl = 0.0f64;
+    for i in 0..b {
+        let v = wc.output()[i];
+        let (vp, dvp) = clipped_value(v, mb.old_values[i], c.clip_vf);
+        let e = vp - mb.returns[i];
+        vl += (e as f64) * (e as f64);
+        wc.output_grad_mut()[i] = c.vf_coef * 2.0 * e / b as f32 * dvp;
+    }
+    model.critic.backward(pc, mb.critic_input(), wc, gc);
+    vl / b as f64
+}

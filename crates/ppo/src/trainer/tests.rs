@@ -1,0 +1,90 @@
+//! The trainer's gradient against finite differences.
+#![allow(clippy::needless_range_loop)]
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::critic_extra::critic_rows;
+use super::minibatch::{minibatch_gradient, GradWorkspace, LossCoefs, Minibatch};
+use crate::config::PpoConfig;
+use crate::model::ActorCritic;
+
+/// The full PPO loss gradient (surrogate incl. clipped samples, entropy, clipped value
+/// loss) against central finite differences of the reported loss, for every
+/// parameter of a small actor-critic.
+#[test]
+fn minibatch_gradient_matches_finite_differences() {
+    let cfg = PpoConfig {
+        net_arch: crate::config::NetArch { pi: vec![6, 5], vf: vec![4] },
+        log_std_init: -0.3,
+        ..PpoConfig::paper()
+    };
+    // An asymmetric critic (two privileged features after the three observations),
+    // so its input rows are checked too.
+    let model = ActorCritic::asymmetric(3, 2, 2, &cfg);
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let mut params = model.init_params(&cfg, &mut rng);
+    for p in params.iter_mut() {
+        *p += rng.random_range(-0.3..0.3);
+    }
+    let b = 8;
+    let obs: Vec<f32> = (0..b * 3).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let extra: Vec<f32> = (0..b * 2).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let mut critic_obs = Vec::new();
+    critic_rows(&obs, &extra, 3, 2, &mut critic_obs);
+    let mut mb = Minibatch {
+        critic_obs,
+        obs,
+        actions: (0..b * 2).map(|_| rng.random_range(-1.0..1.0)).collect(),
+        old_log_prob: vec![0.0; b],
+        old_values: (0..b).map(|_| rng.random_range(-1.0..1.0)).collect(),
+        advantages: (0..b).map(|_| rng.random_range(-2.0..2.0)).collect(),
+        returns: (0..b).map(|_| rng.random_range(-1.0..1.0)).collect(),
+        teacher: (0..b * 2).map(|_| rng.random_range(-1.0..1.0)).collect(),
+        teacher_w: (0..b).map(|i| if i % 3 == 1 { 0.0 } else { 1.0 }).collect(),
+    };
+    // Old log-probs: current ones shifted so ratios fall well inside and well outside
+    // the clip range (away from the kinks at 1 +- clip).
+    let mut ws = model.actor.workspace(b);
+    model.actor.forward(model.split(&params).0, &mb.obs, b, &mut ws);
+    for i in 0..b {
+        let lp = crate::loss::gaussian_log_prob(
+            &mb.actions[i * 2..i * 2 + 2],
+            &ws.output()[i * 2..i * 2 + 2],
+            model.split(&params).1,
+        );
+        mb.old_log_prob[i] = lp - [0.0, 0.5, -0.5, 0.05, -0.6, 0.7, 0.02, -0.04][i];
+    }
+    // The imitation term (bc > 0, some samples unlabelled) is part of the checked loss.
+    let cases = [
+        (None, 0.0, false, 1.0),
+        (Some(0.3f32), 0.0, false, 1.0),
+        (None, 0.7f32, false, 1.0),
+        (None, 0.7, true, 0.4),
+    ];
+    for (clip_vf, bc, bc_nll, ppo_w) in cases {
+        let c = LossCoefs { clip: 0.2, clip_vf, ent_coef: 0.05, vf_coef: 0.5, bc, bc_nll, ppo_w };
+        let mut gws = GradWorkspace::new(&model, b);
+        let mut grads = vec![0.0; params.len()];
+        minibatch_gradient(&model, &params, &mb, c, &mut gws, &mut grads);
+        let loss = |p: &[f32]| {
+            let mut g = vec![0.0; p.len()];
+            let mut w = GradWorkspace::new(&model, b);
+            minibatch_gradient(&model, p, &mb, c, &mut w, &mut g).loss
+        };
+        let eps = 1e-3f32;
+        for i in 0..params.len() {
+            let mut p = params.clone();
+            p[i] += eps;
+            let lp = loss(&p);
+            p[i] -= 2.0 * eps;
+            let lm = loss(&p);
+            let fd = (lp - lm) / (2.0 * eps as f64);
+            let g = grads[i] as f64;
+            assert!(
+                (fd - g).abs() <= 2e-3 + 2e-2 * g.abs(),
+                "param {i} ({clip_vf:?}, bc {bc}): {g} vs fd {fd}"
+            );
+        }
+    }
+}
