@@ -257,8 +257,28 @@ pub fn save(
 pub fn load(dir: &Path) -> Result<Loaded, CheckpointError> {
     let side = dir.join(SIDECAR_FILE);
     let text = std::fs::read_to_string(&side).map_err(io(&side))?;
-    let sidecar_err = |m: String| CheckpointError::Sidecar { path: side.clone(), message: m };
-    let meta: CheckpointMeta = serde_json::from_str(&text).map_err(|e| sidecar_err(e.to_string()))?;
+    let meta: CheckpointMeta = serde_json::from_str(&text)
+        .map_err(|e| CheckpointError::Sidecar { path: side.clone(), message: e.to_string() })?;
+    check_sidecar(&meta, &side)?;
+    let wpath = dir.join(&meta.weights_file);
+    let bytes = std::fs::read(&wpath).map_err(io(&wpath))?;
+    let actual = sha256_hex(&bytes);
+    if actual != meta.weights_sha256 {
+        return Err(CheckpointError::Corrupted {
+            path: wpath,
+            expected: meta.weights_sha256.clone(),
+            actual,
+        });
+    }
+    let model = meta.model();
+    check_sizes(&meta, &model)?;
+    let (params, adam) = read_weights(&bytes, &wpath, &model)?;
+    Ok(Loaded { meta, params, adam })
+}
+
+/// The sidecar's own fields: format, version, a valid config, a plain weights file name.
+fn check_sidecar(meta: &CheckpointMeta, side: &Path) -> Result<(), CheckpointError> {
+    let sidecar_err = |m: String| CheckpointError::Sidecar { path: side.to_path_buf(), message: m };
     if meta.format != FORMAT {
         return Err(sidecar_err(format!("format is `{}`, expected `{FORMAT}`", meta.format)));
     }
@@ -272,17 +292,12 @@ pub fn load(dir: &Path) -> Result<Loaded, CheckpointError> {
     if meta.weights_file.contains('/') || meta.weights_file.contains('\\') {
         return Err(sidecar_err("weights_file must be a plain file name".into()));
     }
-    let wpath = dir.join(&meta.weights_file);
-    let bytes = std::fs::read(&wpath).map_err(io(&wpath))?;
-    let actual = sha256_hex(&bytes);
-    if actual != meta.weights_sha256 {
-        return Err(CheckpointError::Corrupted {
-            path: wpath,
-            expected: meta.weights_sha256.clone(),
-            actual,
-        });
-    }
-    let model = meta.model();
+    Ok(())
+}
+
+/// The sidecar's sizes against the network it describes: parameter count, action
+/// bounds, statistics.
+fn check_sizes(meta: &CheckpointMeta, model: &ActorCritic) -> Result<(), CheckpointError> {
     let mismatch = |f: &str, m: String| CheckpointError::Mismatch { field: f.into(), message: m };
     if model.param_count() != meta.param_count {
         return Err(mismatch(
@@ -306,11 +321,22 @@ pub fn load(dir: &Path) -> Result<Loaded, CheckpointError> {
             format!("statistics must have critic_extra_dim = {} entries", meta.critic_extra_dim),
         ));
     }
-    let st = SafeTensors::deserialize(&bytes)
-        .map_err(|e| CheckpointError::Weights { path: wpath.clone(), message: e.to_string() })?;
+    Ok(())
+}
+
+/// Flat parameters in `model`'s layout (every tensor present, f32 and of its shape, all
+/// finite) and the Adam moments when the file has them.
+#[allow(clippy::type_complexity)]
+fn read_weights(
+    bytes: &[u8],
+    wpath: &Path,
+    model: &ActorCritic,
+) -> Result<(Vec<f32>, Option<(Vec<f32>, Vec<f32>)>), CheckpointError> {
+    let st = SafeTensors::deserialize(bytes)
+        .map_err(|e| CheckpointError::Weights { path: wpath.to_path_buf(), message: e.to_string() })?;
     let read = |name: &str, shape: &[usize]| -> Result<Vec<f32>, CheckpointError> {
         let t = st.tensor(name).map_err(|e| CheckpointError::Weights {
-            path: wpath.clone(),
+            path: wpath.to_path_buf(),
             message: format!("tensor `{name}`: {e}"),
         })?;
         if t.dtype() != Dtype::F32 || t.shape() != shape {
@@ -322,17 +348,20 @@ pub fn load(dir: &Path) -> Result<Loaded, CheckpointError> {
         Ok(t.data().chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect())
     };
     let mut params = vec![0.0f32; model.param_count()];
-    for (name, shape, off) in tensor_layout(&model) {
+    for (name, shape, off) in tensor_layout(model) {
         let v = read(&name, &shape)?;
         params[off..off + v.len()].copy_from_slice(&v);
     }
     if params.iter().any(|p| !p.is_finite()) {
-        return Err(CheckpointError::Weights { path: wpath, message: "non-finite parameter".into() });
+        return Err(CheckpointError::Weights {
+            path: wpath.to_path_buf(),
+            message: "non-finite parameter".into(),
+        });
     }
     let np = model.param_count();
     let adam = match (st.tensor("optim.adam.m"), st.tensor("optim.adam.v")) {
         (Ok(_), Ok(_)) => Some((read("optim.adam.m", &[np])?, read("optim.adam.v", &[np])?)),
         _ => None,
     };
-    Ok(Loaded { meta, params, adam })
+    Ok((params, adam))
 }
