@@ -260,30 +260,15 @@ impl PpoConfig {
 
     /// Checks every field; the error names the first offending field and its range.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        fn pos_int(field: &str, v: usize) -> Result<(), ConfigError> {
-            if v == 0 {
-                return Err(ConfigError::new(field, "must be >= 1"));
-            }
-            Ok(())
-        }
-        fn range(field: &str, v: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
-            if !v.is_finite() || v < lo || v > hi {
-                return Err(ConfigError::new(field, format!("must be in [{lo}, {hi}], got {v}")));
-            }
-            Ok(())
-        }
-        fn positive(field: &str, v: f64) -> Result<(), ConfigError> {
-            if !v.is_finite() || v <= 0.0 {
-                return Err(ConfigError::new(field, format!("must be finite and > 0, got {v}")));
-            }
-            Ok(())
-        }
-        fn finite(field: &str, v: f64) -> Result<(), ConfigError> {
-            if !v.is_finite() {
-                return Err(ConfigError::new(field, format!("must be finite, got {v}")));
-            }
-            Ok(())
-        }
+        self.validate_rollout()?;
+        self.validate_update()?;
+        self.validate_optimizer()?;
+        self.validate_network()?;
+        self.validate_normalization()?;
+        self.validate_imitation()
+    }
+
+    fn validate_rollout(&self) -> Result<(), ConfigError> {
         pos_int("n_envs", self.n_envs)?;
         pos_int("n_steps", self.n_steps)?;
         pos_int("batch_size", self.batch_size)?;
@@ -300,6 +285,10 @@ impl PpoConfig {
                 ),
             ));
         }
+        Ok(())
+    }
+
+    fn validate_update(&self) -> Result<(), ConfigError> {
         pos_int("n_epochs", self.n_epochs)?;
         positive("learning_rate", self.learning_rate)?;
         range("gamma", self.gamma, 0.0, 1.0)?;
@@ -314,19 +303,20 @@ impl PpoConfig {
         if let Some(v) = self.target_kl {
             positive("target_kl", v)?;
         }
+        Ok(())
+    }
+
+    fn validate_optimizer(&self) -> Result<(), ConfigError> {
         positive("adam_eps", self.adam_eps)?;
-        if !(0.0..1.0).contains(&self.adam_beta1) {
-            return Err(ConfigError::new(
-                "adam_beta1",
-                format!("must be in [0, 1), got {}", self.adam_beta1),
-            ));
+        for (field, beta) in [("adam_beta1", self.adam_beta1), ("adam_beta2", self.adam_beta2)] {
+            if !(0.0..1.0).contains(&beta) {
+                return Err(ConfigError::new(field, format!("must be in [0, 1), got {beta}")));
+            }
         }
-        if !(0.0..1.0).contains(&self.adam_beta2) {
-            return Err(ConfigError::new(
-                "adam_beta2",
-                format!("must be in [0, 1), got {}", self.adam_beta2),
-            ));
-        }
+        Ok(())
+    }
+
+    fn validate_network(&self) -> Result<(), ConfigError> {
         range("log_std_init", self.log_std_init, -20.0, 5.0)?;
         for (name, layers) in [("net_arch.pi", &self.net_arch.pi), ("net_arch.vf", &self.net_arch.vf)] {
             if layers.iter().any(|&h| h == 0 || h > 4096) {
@@ -336,9 +326,16 @@ impl PpoConfig {
                 ));
             }
         }
+        Ok(())
+    }
+
+    fn validate_normalization(&self) -> Result<(), ConfigError> {
         positive("clip_obs", self.clip_obs)?;
         positive("clip_reward", self.clip_reward)?;
-        positive("norm_epsilon", self.norm_epsilon)?;
+        positive("norm_epsilon", self.norm_epsilon)
+    }
+
+    fn validate_imitation(&self) -> Result<(), ConfigError> {
         range("bc_coef", self.bc_coef, 0.0, 1000.0)?;
         if !(self.bc_anneal_frac > 0.0 && self.bc_anneal_frac <= 1.0) {
             return Err(ConfigError::new(
@@ -348,4 +345,32 @@ impl PpoConfig {
         }
         Ok(())
     }
+}
+
+fn pos_int(field: &str, v: usize) -> Result<(), ConfigError> {
+    if v == 0 {
+        return Err(ConfigError::new(field, "must be >= 1"));
+    }
+    Ok(())
+}
+
+fn range(field: &str, v: f64, lo: f64, hi: f64) -> Result<(), ConfigError> {
+    if !v.is_finite() || v < lo || v > hi {
+        return Err(ConfigError::new(field, format!("must be in [{lo}, {hi}], got {v}")));
+    }
+    Ok(())
+}
+
+fn positive(field: &str, v: f64) -> Result<(), ConfigError> {
+    if !v.is_finite() || v <= 0.0 {
+        return Err(ConfigError::new(field, format!("must be finite and > 0, got {v}")));
+    }
+    Ok(())
+}
+
+fn finite(field: &str, v: f64) -> Result<(), ConfigError> {
+    if !v.is_finite() {
+        return Err(ConfigError::new(field, format!("must be finite, got {v}")));
+    }
+    Ok(())
 }
