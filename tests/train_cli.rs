@@ -1,5 +1,5 @@
 //! `trinav train` as a user runs it: what it reports about the steps it trained, and a
-//! resume that keeps the run's own seed.
+//! resume that keeps the run's own seed and settings.
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -40,6 +40,13 @@ fn steps_are_reported_as_trained_and_a_resume_keeps_its_seed() {
         "{}",
         text(&o)
     );
+    // Nor can other PPO settings.
+    let ppo = d.with_extension("ppo.toml");
+    std::fs::write(&ppo, "n_epochs = 5\n").unwrap();
+    let o = train(&[&common[..], &resume[..], &["--config", ppo.to_str().unwrap()]].concat());
+    assert!(!o.status.success());
+    assert!(text(&o).contains("--config cannot change a resumed run"), "{}", text(&o));
+    let _ = std::fs::remove_file(&ppo);
     // Its own seed, or none, resumes; the output counts the new steps apart from the old.
     let o = train(&[&common[..], &resume[..], &["--seed", "3"]].concat());
     assert!(o.status.success(), "{}", text(&o));

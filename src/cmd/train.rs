@@ -1,11 +1,11 @@
-//! `trinav train`: train a PPO policy from a preset (Pendulum check now; navigation
-//! presets are added to `preset()`).
+//! `trinav train`: train a PPO policy from a preset. The flags fill a
+//! `trinav_nav::train::TrainRun`, which starts or resumes the run with every check; this
+//! module reports it and draws the curves.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use trinav_ppo::envs::Pendulum;
-use trinav_ppo::{Env, EnvFactory, PpoConfig, TrainOptions, Trainer};
+use trinav_nav::train::{TrainEnv, TrainError, TrainRun};
 
 /// Arguments of `trinav train`.
 #[derive(clap::Args)]
@@ -57,148 +57,86 @@ pub struct Args {
     pub print_env: bool,
 }
 
-/// Everything a preset defines.
-struct Preset {
-    cfg: PpoConfig,
-    make_env: Box<EnvFactory>,
-    make_eval_env: Box<EnvFactory>,
-    steps: u64,
-    eval_freq: u64,
-    eval_episodes: usize,
-    env_meta: serde_json::Value,
-}
-
-/// The presets: PPO config, env factory, eval env factory.
-fn preset(name: &str, env_config: Option<&Path>) -> anyhow::Result<Preset> {
-    if let Some(nav) = trinav_nav::presets::preset(name) {
-        let mut env = nav.env.clone();
-        if let Some(path) = env_config {
-            let text =
-                std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-            env = toml::from_str(&text).with_context(|| format!("in {}", path.display()))?;
-        }
-        env.validate()?;
-        let meta = trinav_nav::train::env_meta(&env, Some(nav.name))?;
-        return Ok(Preset {
-            cfg: nav.ppo.clone(),
-            make_env: trinav_nav::train::factory(&env),
-            make_eval_env: trinav_nav::train::factory(&env),
-            steps: nav.long_steps,
-            eval_freq: trinav_nav::train::EVAL_FREQ,
-            eval_episodes: trinav_nav::train::EVAL_EPISODES,
-            env_meta: meta.to_json(),
-        });
-    }
-    anyhow::ensure!(env_config.is_none(), "--env-config applies to navigation presets only");
-    match name {
-        "pendulum" => {
-            let mk = || Box::new(|_i: usize| Box::new(Pendulum::new()) as Box<dyn Env>) as Box<EnvFactory>;
-            Ok(Preset {
-                cfg: PpoConfig::pendulum(),
-                make_env: mk(),
-                make_eval_env: mk(),
-                steps: 200_000,
-                eval_freq: 10_000,
-                eval_episodes: 10,
-                env_meta: serde_json::json!({"env": "Pendulum-v1", "max_episode_steps": 200}),
-            })
-        }
-        other => anyhow::bail!(
-            "unknown preset `{other}` (known: {}, pendulum)",
-            trinav_nav::presets::PRESET_NAMES.join(", ")
-        ),
-    }
-}
-
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     if args.print_env {
-        let nav = trinav_nav::presets::preset(&args.preset).ok_or_else(|| {
-            anyhow::anyhow!(
-                "--print-env needs a navigation preset ({}), not `{}`",
-                trinav_nav::presets::PRESET_NAMES.join(", "),
-                args.preset
-            )
-        })?;
-        print!("{}", toml::to_string(&nav.env).context("writing the environment as TOML")?);
-        return Ok(());
+        return print_env(&args.preset);
     }
-    let p = preset(&args.preset, args.env_config.as_deref())?;
-    // One writer per output directory (checkpoints and progress.csv would interleave).
-    let _lock = trinav_core::io::lock_dir(&args.out)?;
-    let (mut trainer, env_meta) = match &args.resume {
-        Some(dir) => {
-            if args.config.is_some() {
-                anyhow::bail!("--config cannot change a resumed run (its config is in the checkpoint)");
-            }
-            let (t, meta) = Trainer::resume(dir, p.make_env, Some(p.make_eval_env))
-                .with_context(|| format!("resuming from {}", dir.display()))?;
-            if let Some(seed) = args.seed.filter(|s| *s != t.seed()) {
-                anyhow::bail!(
-                    "--seed {seed} cannot change a resumed run: {} was trained with seed {} (drop --seed)",
-                    dir.display(),
-                    t.seed()
-                );
-            }
-            if meta != p.env_meta {
-                anyhow::bail!(
-                    "checkpoint env_meta {meta} does not match preset `{}` ({})",
-                    args.preset,
-                    p.env_meta
-                );
-            }
-            (t, meta)
-        }
-        None => {
-            let cfg = match &args.config {
-                Some(path) => {
-                    let s = std::fs::read_to_string(path)
-                        .with_context(|| format!("reading {}", path.display()))?;
-                    p.cfg.merge_toml_str(&s).with_context(|| format!("in {}", path.display()))?
-                }
-                None => p.cfg,
-            };
-            (Trainer::new(cfg, p.make_env, Some(p.make_eval_env), args.seed.unwrap_or(0))?, p.env_meta)
-        }
-    };
-    let default_steps = if args.paper_budget { trinav_nav::presets::PAPER_STEPS } else { p.steps };
-    let total = args.steps.unwrap_or(if trainer.total_timesteps() > 0 {
-        trainer.total_timesteps()
-    } else {
-        default_steps
-    });
-    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
-    std::fs::write(args.out.join("config.toml"), trainer.config().to_toml_string())?;
-    let opts = TrainOptions {
-        total_timesteps: total,
-        out_dir: Some(args.out.clone()),
-        eval_freq: args.eval_freq.unwrap_or(p.eval_freq),
-        n_eval_episodes: args.eval_episodes.unwrap_or(p.eval_episodes),
-        checkpoint_freq: args.checkpoint_freq,
-        progress: !args.no_progress,
-        env_meta,
-    };
-    let start = std::time::Instant::now();
-    let before = trainer.num_timesteps();
-    let summary = trainer.learn(&opts)?;
+    let run = train_run(&args)?;
+    let training = run.start().map_err(|e| flag_error(e, &args.preset))?;
+    let report = training.learn()?;
     let csv = args.out.join("progress.csv");
     trinav_eval::reproduce::figures::training_curves(&csv, &args.out.join("curves"), &args.preset)?;
-    let last_eval = summary.updates.iter().rev().find_map(|u| u.eval_mean_reward);
-    let per_update = trainer.config().rollout_size();
-    let rounded = if summary.total_timesteps != total {
-        format!(" ({total} asked; training runs whole updates of {per_update} steps)")
-    } else {
-        String::new()
-    };
-    let resumed = if before > 0 { format!(" after the {before} of the checkpoint") } else { String::new() };
-    println!(
-        "trained {} steps{resumed} in {:.1} s, {} in all{rounded}; best eval {}; last eval {}; outputs in {}",
-        summary.total_timesteps - before,
-        start.elapsed().as_secs_f64(),
-        summary.total_timesteps,
-        summary.best_eval.map(|v| format!("{v:.1}")).unwrap_or_else(|| "-".into()),
-        last_eval.map(|v| format!("{v:.1}")).unwrap_or_else(|| "-".into()),
-        args.out.display()
-    );
+    println!("{report}; outputs in {}", args.out.display());
     Ok(())
+}
+
+/// `--print-env`: the navigation preset's environment as TOML.
+fn print_env(preset: &str) -> anyhow::Result<()> {
+    let nav = trinav_nav::presets::preset(preset).ok_or_else(|| {
+        anyhow::anyhow!(
+            "--print-env needs a navigation preset ({}), not `{preset}`",
+            trinav_nav::presets::PRESET_NAMES.join(", ")
+        )
+    })?;
+    print!("{}", toml::to_string(&nav.env).context("writing the environment as TOML")?);
+    Ok(())
+}
+
+/// The run the flags ask for: the preset's, with the flags' environment, PPO overrides,
+/// seed, budget, resume and output settings.
+fn train_run(args: &Args) -> anyhow::Result<TrainRun> {
+    let mut run = TrainRun::named(&args.preset).ok_or_else(|| {
+        anyhow::anyhow!(
+            "unknown preset `{}` (known: {}, pendulum)",
+            args.preset,
+            trinav_nav::presets::PRESET_NAMES.join(", ")
+        )
+    })?;
+    if let Some(path) = &args.env_config {
+        let TrainEnv::Nav { env, .. } = &mut run.env else {
+            anyhow::bail!("--env-config applies to navigation presets only");
+        };
+        let text = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        *env = toml::from_str(&text).with_context(|| format!("in {}", path.display()))?;
+    }
+    if let Some(path) = &args.config {
+        run.ppo = merge_config(&run.ppo, path)?;
+        run.ppo_given = true;
+    }
+    if args.paper_budget {
+        run.default_steps = trinav_nav::presets::PAPER_STEPS;
+    }
+    run.seed = args.seed;
+    run.steps = args.steps;
+    run.resume = args.resume.clone();
+    run.out_dir = Some(args.out.clone());
+    run.eval_freq = args.eval_freq.unwrap_or(run.eval_freq);
+    run.eval_episodes = args.eval_episodes.unwrap_or(run.eval_episodes);
+    run.checkpoint_freq = args.checkpoint_freq;
+    run.progress = !args.no_progress;
+    Ok(run)
+}
+
+/// `--config`: PPO overrides in TOML on top of the preset's settings.
+fn merge_config(base: &trinav_ppo::PpoConfig, path: &Path) -> anyhow::Result<trinav_ppo::PpoConfig> {
+    let s = std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    base.merge_toml_str(&s).with_context(|| format!("in {}", path.display()))
+}
+
+/// A refused resume in the flags' terms.
+fn flag_error(e: TrainError, preset: &str) -> anyhow::Error {
+    match e {
+        TrainError::SeedChanged { dir, given, stored } => anyhow::anyhow!(
+            "--seed {given} cannot change a resumed run: {} was trained with seed {stored} (drop --seed)",
+            dir.display()
+        ),
+        TrainError::PpoChanged { .. } => {
+            anyhow::anyhow!("--config cannot change a resumed run (its config is in the checkpoint)")
+        }
+        TrainError::EnvChanged { stored, wanted, .. } => {
+            anyhow::anyhow!("checkpoint env_meta {stored} does not match preset `{preset}` ({wanted})")
+        }
+        e => e.into(),
+    }
 }
