@@ -6,10 +6,9 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
-use trinav_nav::meta::EnvMeta;
-use trinav_nav::train::{env_meta, factory, EVAL_EPISODES, EVAL_FREQ};
+use trinav_nav::train::{env_meta, TrainEnv, TrainError, TrainRun};
 use trinav_ppo::log::COLUMNS;
-use trinav_ppo::{TrainOptions, Trainer, UpdateLog};
+use trinav_ppo::UpdateLog;
 
 /// One update's statistics under SB3's logger names (`time/fps`, `train/approx_kl`, ...).
 fn update_dict<'py>(py: Python<'py>, u: &UpdateLog) -> PyResult<Bound<'py, PyDict>> {
@@ -50,20 +49,22 @@ pub fn preset_config<'py>(
 }
 
 /// Trains `preset` with the Rust PPO trainer, exactly as `trinav train --preset PRESET
-/// --seed SEED --steps STEPS --out OUT` (same numbers for the same arguments), with
-/// optional nested overrides of the environment (`NavEnvConfig`) and PPO settings
-/// (`PpoConfig`). `callback(metrics: dict)` runs after every update, once its row of
-/// `progress.csv` and the `last` checkpoint are written; returning False stops training
-/// (resume later from `out/checkpoints/last`). `resume`: a checkpoint directory of an
-/// earlier run of the same preset and overrides. Returns a dict: `total_timesteps`,
-/// `best_eval`, `updates` (list of metric dicts), `out`.
+/// --seed SEED --steps STEPS --out OUT` (same numbers for the same arguments; both start
+/// through `trinav_nav::train::TrainRun`), with optional nested overrides of the
+/// environment (`NavEnvConfig`) and PPO settings (`PpoConfig`). `callback(metrics: dict)`
+/// runs after every update, once its row of `progress.csv` and the `last` checkpoint are
+/// written; returning False stops training (resume later from `out/checkpoints/last`).
+/// `seed`: default 1. `resume`: a checkpoint directory of an earlier run of the same
+/// preset and overrides; it keeps its own seed and PPO settings, and different ones given
+/// here are refused. Returns a dict: `total_timesteps`, `best_eval`, `updates` (list of
+/// metric dicts), `out`.
 #[pyfunction]
-#[pyo3(signature = (preset, seed = 1, steps = None, out = None, suite = "paper", env_overrides = None, ppo_overrides = None, resume = None, eval_freq = None, eval_episodes = None, checkpoint_freq = 0, callback = None))]
+#[pyo3(signature = (preset, seed = None, steps = None, out = None, suite = "paper", env_overrides = None, ppo_overrides = None, resume = None, eval_freq = None, eval_episodes = None, checkpoint_freq = 0, callback = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn train<'py>(
     py: Python<'py>,
     preset: &str,
-    seed: u64,
+    seed: Option<u64>,
     steps: Option<u64>,
     out: Option<PathBuf>,
     suite: &str,
@@ -84,62 +85,25 @@ pub fn train<'py>(
             return Err(PyValueError::new_err("callback must be callable (metrics dict -> bool or None)"));
         }
     }
-    let meta = env_meta(&env, Some(p.name)).map_err(crate::value_err)?;
-    let train_err =
-        |e: trinav_ppo::PpoError| PyRuntimeError::new_err(format!("training: {:#}", anyhow::Error::from(e)));
-    let mut trainer = match &resume {
-        Some(dir) => {
-            let (t, stored) = py.detach(|| {
-                crate::guard("train (resume)", || {
-                    Trainer::resume(dir, factory(&env), Some(factory(&env)))
-                        .map_err(|e| PyValueError::new_err(format!("resuming from {}: {e}", dir.display())))
-                })
-            })?;
-            let stored = EnvMeta::from_json(&stored).map_err(crate::value_err)?;
-            if stored != meta {
-                return Err(PyValueError::new_err(format!(
-                    "checkpoint {} was trained for another environment (preset {:?}, or other env_overrides); \
-                     refusing to resume",
-                    dir.display(),
-                    stored.preset
-                )));
-            }
-            if ppo_over.is_some() && *t.config() != ppo {
-                return Err(PyValueError::new_err(
-                    "ppo_overrides differ from the checkpoint's PPO settings; a resumed run keeps its settings",
-                ));
-            }
-            t
-        }
-        None => crate::guard("train", || {
-            trinav_nav::train::trainer(&env, &ppo, seed).map_err(|e| PyValueError::new_err(e.to_string()))
-        })?,
-    };
-    let total =
-        steps.unwrap_or(if trainer.total_timesteps() > 0 { trainer.total_timesteps() } else { p.long_steps });
-    if total == 0 {
-        return Err(PyValueError::new_err("steps must be >= 1"));
-    }
-    let _lock = match &out {
-        Some(d) => {
-            let l = trinav_core::io::lock_dir(d).map_err(|e| crate::chain_err(e.into()))?;
-            std::fs::write(d.join("config.toml"), trainer.config().to_toml_string())
-                .map_err(|e| pyo3::exceptions::PyOSError::new_err(format!("writing {}: {e}", d.display())))?;
-            Some(l)
-        }
-        None => None,
-    };
-    let opts = TrainOptions {
-        total_timesteps: total,
+    let defaults = TrainRun::preset(&p);
+    let run = TrainRun {
+        env: TrainEnv::Nav { env, preset: Some(p.name.to_string()) },
+        ppo,
+        ppo_given: ppo_over.is_some(),
+        // A new run's default; a resumed one keeps its checkpoint's.
+        seed: if resume.is_some() { seed } else { Some(seed.unwrap_or(1)) },
+        steps,
+        resume,
         out_dir: out.clone(),
-        eval_freq: eval_freq.unwrap_or(EVAL_FREQ),
-        n_eval_episodes: eval_episodes.unwrap_or(EVAL_EPISODES),
+        eval_freq: eval_freq.unwrap_or(defaults.eval_freq),
+        eval_episodes: eval_episodes.unwrap_or(defaults.eval_episodes),
         checkpoint_freq,
         progress: false,
-        env_meta: meta.to_json(),
+        ..defaults
     };
+    let training = py.detach(|| crate::guard("train (start)", || run.start().map_err(start_err)))?;
     let mut cb_err: Option<PyErr> = None;
-    let summary = py.detach(|| {
+    let report = py.detach(|| {
         crate::guard("train", || {
             let mut on_update = |u: &UpdateLog| -> bool {
                 let Some(cb) = &callback else { return true };
@@ -157,12 +121,15 @@ pub fn train<'py>(
                     }
                 })
             };
-            trainer.learn_with(&opts, &mut on_update).map_err(train_err)
+            training
+                .learn_with(&mut on_update)
+                .map_err(|e| PyRuntimeError::new_err(format!("training: {:#}", anyhow::Error::from(e))))
         })
     })?;
     if let Some(e) = cb_err {
         return Err(e);
     }
+    let summary = report.summary;
     let d = PyDict::new(py);
     d.set_item("total_timesteps", summary.total_timesteps)?;
     d.set_item("best_eval", summary.best_eval)?;
@@ -173,6 +140,25 @@ pub fn train<'py>(
     d.set_item("updates", ups)?;
     d.set_item("out", out.map(|o| o.display().to_string()))?;
     Ok(d)
+}
+
+/// A run that could not start, in the Python arguments' terms.
+fn start_err(e: TrainError) -> PyErr {
+    match e {
+        TrainError::SeedChanged { dir, given, stored } => PyValueError::new_err(format!(
+            "seed={given} cannot change a resumed run: {} was trained with seed {stored}",
+            dir.display()
+        )),
+        TrainError::PpoChanged { .. } => PyValueError::new_err(
+            "ppo_overrides differ from the checkpoint's PPO settings; a resumed run keeps its settings",
+        ),
+        TrainError::EnvChanged { dir, stored, .. } => PyValueError::new_err(format!(
+            "checkpoint {} was trained for another environment (env_meta {stored}: another preset, or \
+             other env_overrides); refusing to resume",
+            dir.display()
+        )),
+        e => crate::chain_err(e.into()),
+    }
 }
 
 /// Writes an inference checkpoint (`model.safetensors` + `model.json`) for `preset` from

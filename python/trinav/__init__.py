@@ -180,7 +180,7 @@ def preset_config(
 
 def train(
     preset: str,
-    seed: int = 1,
+    seed: Optional[int] = None,
     steps: Optional[int] = None,
     out: Optional[str] = None,
     suite: str = "paper",
@@ -199,13 +199,15 @@ def train(
     nested. ``callback(metrics)`` gets each update's statistics under SB3's names
     (``time/total_timesteps``, ``rollout/ep_rew_mean``, ``train/approx_kl``,
     ``eval/success_rate`` when evaluated, ...) once the update's checkpoint is written;
-    returning ``False`` stops training. ``resume`` continues from a checkpoint directory
-    (e.g. ``OUT/checkpoints/last``); the result equals the uninterrupted run's. Returns
-    ``{"total_timesteps", "best_eval", "updates", "out"}``.
+    returning ``False`` stops training. ``seed`` defaults to 1. ``resume`` continues from a
+    checkpoint directory (e.g. ``OUT/checkpoints/last``); the result equals the
+    uninterrupted run's. A resumed run keeps its own seed and PPO settings: a different
+    ``seed`` or ``ppo_overrides`` is refused (``ValueError``), as ``trinav train`` refuses
+    them. Returns ``{"total_timesteps", "best_eval", "updates", "out"}``.
     """
     return _native.train(
         preset,
-        seed=int(seed),
+        seed=None if seed is None else int(seed),
         steps=None if steps is None else int(steps),
         out=None if out is None else str(out),
         suite=suite,

@@ -136,7 +136,7 @@ def evaluate(
 ) -> list[dict[str, Any]]: ...
 def train(
     preset: str,
-    seed: int = 1,
+    seed: Optional[int] = None,
     steps: Optional[int] = None,
     out: Optional[_Path] = None,
     suite: str = "paper",
