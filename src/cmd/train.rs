@@ -29,7 +29,8 @@ pub struct Args {
     /// Resume from a checkpoint directory (e.g. `runs/train/checkpoints/last`).
     #[arg(long)]
     pub resume: Option<PathBuf>,
-    /// PPO config overrides in TOML (fields of `PpoConfig`, on top of the preset).
+    /// PPO config overrides in TOML (fields of `PpoConfig`, on top of the preset; a
+    /// resumed run keeps its checkpoint's, and overrides that change them are refused).
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Navigation presets: a whole `NavEnvConfig` in TOML replacing the preset's

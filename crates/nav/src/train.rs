@@ -160,30 +160,34 @@ impl TrainRun {
     /// settings, its long budget, evaluation every [`EVAL_FREQ`] steps over
     /// [`EVAL_EPISODES`] episodes; no output directory.
     pub fn preset(preset: &Preset) -> TrainRun {
-        TrainRun {
-            env: TrainEnv::Nav { env: preset.env.clone(), preset: Some(preset.name.to_string()) },
-            ppo: preset.ppo.clone(),
-            default_steps: preset.long_steps,
-            eval_freq: EVAL_FREQ,
-            eval_episodes: EVAL_EPISODES,
-            ..TrainRun::pendulum()
-        }
+        let env = TrainEnv::Nav { env: preset.env.clone(), preset: Some(preset.name.to_string()) };
+        TrainRun::new(env, preset.ppo.clone(), preset.long_steps, EVAL_FREQ, EVAL_EPISODES)
     }
 
     /// The learner's check: Pendulum-v1 with [`PpoConfig::pendulum`], 200,000 steps,
     /// evaluation every 10,000 steps over 10 episodes (docs/ppo.md).
     pub fn pendulum() -> TrainRun {
+        TrainRun::new(TrainEnv::Pendulum, PpoConfig::pendulum(), 200_000, 10_000, 10)
+    }
+
+    fn new(
+        env: TrainEnv,
+        ppo: PpoConfig,
+        default_steps: u64,
+        eval_freq: u64,
+        eval_episodes: usize,
+    ) -> TrainRun {
         TrainRun {
-            env: TrainEnv::Pendulum,
-            ppo: PpoConfig::pendulum(),
+            env,
+            ppo,
             ppo_given: false,
             seed: None,
             steps: None,
-            default_steps: 200_000,
+            default_steps,
             resume: None,
             out_dir: None,
-            eval_freq: 10_000,
-            eval_episodes: 10,
+            eval_freq,
+            eval_episodes,
             checkpoint_freq: 0,
             progress: false,
         }
