@@ -2,9 +2,10 @@
 //! and a checkpoint stores as they are (flattened into `TrainingState`, so each field is
 //! a key of the sidecar's `training` object).
 //!
-//! They are two types, not one, because `TrainingState` keeps its keys in the order
-//! checkpoints have always had (the optimizer, RNG and environment snapshots sit between
-//! the two groups), so a checkpoint written today is byte for byte the one written before.
+//! They are two types, not one, because the sidecar's `training` object has a fixed key
+//! order in which the optimizer, RNG and environment snapshots sit between the two
+//! groups, and a sidecar read and written again must come out unchanged (the shipped
+//! policies' do: `tests/checkpoint_format.rs`).
 
 use std::collections::VecDeque;
 
