@@ -193,8 +193,9 @@ fn actor_loss_grad(
         *iv = (-2.0 * ls).exp();
     }
     gls.fill(0.0);
-    let (pg_sum, kl, clipped) = surrogate_grad(mb, c, pls, inv_var, wa, gls);
-    let bc_sum = if c.bc > 0.0 { imitation_grad(mb, c, pls, inv_var, wa, gls) } else { 0.0 };
+    let terms = ActorTerms { mb, c, pls, inv_var };
+    let (pg_sum, kl, clipped) = terms.surrogate_grad(wa, gls);
+    let bc_sum = if c.bc > 0.0 { terms.imitation_grad(wa, gls) } else { 0.0 };
     let entropy = gaussian_entropy(pls);
     for g in gls.iter_mut() {
         *g -= c.ent_coef * c.ppo_w;
@@ -209,75 +210,76 @@ fn actor_loss_grad(
     }
 }
 
-/// The clipped surrogate over the minibatch: its gradient with respect to the mean goes
-/// to the actor's output gradient, with respect to the log std is added to `gls`.
-/// Returns (sum of surrogates, sum of `(r - 1) - log r`, clipped samples).
-fn surrogate_grad(
-    mb: &Minibatch,
+/// What the actor's terms read: the minibatch, the coefficients, the log std and its
+/// inverse variances `exp(-2 log_std)`.
+#[derive(Clone, Copy)]
+struct ActorTerms<'a> {
+    mb: &'a Minibatch,
     c: LossCoefs,
-    pls: &[f32],
-    inv_var: &[f32],
-    wa: &mut MlpWorkspace,
-    gls: &mut [f32],
-) -> (f64, f64, usize) {
-    let (a, b) = (pls.len(), mb.returns.len());
-    let inv_b = 1.0 / b as f32;
-    let (mut pg_sum, mut kl, mut clipped) = (0.0f64, 0.0f64, 0usize);
-    for i in 0..b {
-        let row = i * a..(i + 1) * a;
-        let logp = gaussian_log_prob(&mb.actions[row.clone()], &wa.output()[row], pls);
-        let log_ratio = logp - mb.old_log_prob[i];
-        let ratio = log_ratio.exp();
-        let (surr, dsurr) = clipped_surrogate(ratio, mb.advantages[i], c.clip);
-        pg_sum += surr as f64;
-        kl += ((ratio - 1.0) - log_ratio) as f64;
-        if (ratio - 1.0).abs() > c.clip {
-            clipped += 1;
-        }
-        let dlogp = -inv_b * dsurr * ratio * c.ppo_w;
-        for j in 0..a {
-            let mu = wa.output()[i * a + j];
-            let d = mb.actions[i * a + j] - mu;
-            gls[j] += dlogp * (d * d * inv_var[j] - 1.0);
-            wa.output_grad_mut()[i * a + j] = dlogp * d * inv_var[j];
-        }
-    }
-    (pg_sum, kl, clipped)
+    pls: &'a [f32],
+    inv_var: &'a [f32],
 }
 
-/// Gradients of `bc * mean_i w_i l_i`, added to the surrogate's: `l = |mu - a*|^2` (mean
-/// only), or `l = -log N(a*; mu, sigma)` (mean and log sigma). Returns `sum_i w_i l_i`.
-fn imitation_grad(
-    mb: &Minibatch,
-    c: LossCoefs,
-    pls: &[f32],
-    inv_var: &[f32],
-    wa: &mut MlpWorkspace,
-    gls: &mut [f32],
-) -> f64 {
-    let (a, b) = (pls.len(), mb.returns.len());
-    let inv_b = 1.0 / b as f32;
-    let mut bc_sum = 0.0f64;
-    for i in 0..b {
-        let w = mb.teacher_w[i];
-        if w == 0.0 {
-            continue;
-        }
-        for j in 0..a {
-            let d = wa.output()[i * a + j] - mb.teacher[i * a + j];
-            let k = c.bc * w * inv_b;
-            if c.bc_nll {
-                let iv = inv_var[j];
-                bc_sum += (w * (0.5 * d * d * iv + pls[j] + HALF_LN_2PI)) as f64;
-                wa.output_grad_mut()[i * a + j] += k * d * iv;
-                gls[j] += k * (1.0 - d * d * iv);
-            } else {
-                bc_sum += (w * d * d) as f64;
-                wa.output_grad_mut()[i * a + j] += k * 2.0 * d;
+impl ActorTerms<'_> {
+    /// The clipped surrogate over the minibatch: its gradient with respect to the mean
+    /// goes to the actor's output gradient, with respect to the log std is added to
+    /// `gls`. Returns (sum of surrogates, sum of `(r - 1) - log r`, clipped samples).
+    fn surrogate_grad(&self, wa: &mut MlpWorkspace, gls: &mut [f32]) -> (f64, f64, usize) {
+        let ActorTerms { mb, c, pls, inv_var } = *self;
+        let (a, b) = (pls.len(), mb.returns.len());
+        let inv_b = 1.0 / b as f32;
+        let (mut pg_sum, mut kl, mut clipped) = (0.0f64, 0.0f64, 0usize);
+        for i in 0..b {
+            let row = i * a..(i + 1) * a;
+            let logp = gaussian_log_prob(&mb.actions[row.clone()], &wa.output()[row], pls);
+            let log_ratio = logp - mb.old_log_prob[i];
+            let ratio = log_ratio.exp();
+            let (surr, dsurr) = clipped_surrogate(ratio, mb.advantages[i], c.clip);
+            pg_sum += surr as f64;
+            kl += ((ratio - 1.0) - log_ratio) as f64;
+            if (ratio - 1.0).abs() > c.clip {
+                clipped += 1;
+            }
+            let dlogp = -inv_b * dsurr * ratio * c.ppo_w;
+            for j in 0..a {
+                let mu = wa.output()[i * a + j];
+                let d = mb.actions[i * a + j] - mu;
+                gls[j] += dlogp * (d * d * inv_var[j] - 1.0);
+                wa.output_grad_mut()[i * a + j] = dlogp * d * inv_var[j];
             }
         }
+        (pg_sum, kl, clipped)
     }
-    bc_sum
+
+    /// Gradients of `bc * mean_i w_i l_i`, added to the surrogate's: `l = |mu - a*|^2`
+    /// (mean only), or `l = -log N(a*; mu, sigma)` (mean and log sigma). Returns
+    /// `sum_i w_i l_i`.
+    fn imitation_grad(&self, wa: &mut MlpWorkspace, gls: &mut [f32]) -> f64 {
+        let ActorTerms { mb, c, pls, inv_var } = *self;
+        let (a, b) = (pls.len(), mb.returns.len());
+        let inv_b = 1.0 / b as f32;
+        let mut bc_sum = 0.0f64;
+        for i in 0..b {
+            let w = mb.teacher_w[i];
+            if w == 0.0 {
+                continue;
+            }
+            for j in 0..a {
+                let d = wa.output()[i * a + j] - mb.teacher[i * a + j];
+                let k = c.bc * w * inv_b;
+                if c.bc_nll {
+                    let iv = inv_var[j];
+                    bc_sum += (w * (0.5 * d * d * iv + pls[j] + HALF_LN_2PI)) as f64;
+                    wa.output_grad_mut()[i * a + j] += k * d * iv;
+                    gls[j] += k * (1.0 - d * d * iv);
+                } else {
+                    bc_sum += (w * d * d) as f64;
+                    wa.output_grad_mut()[i * a + j] += k * 2.0 * d;
+                }
+            }
+        }
+        bc_sum
+    }
 }
 
 /// The value loss `mean((R - V')^2)` and its gradient with respect to the critic's
