@@ -3,7 +3,7 @@
 //! looked up first among the shipped policies (`<policies>/ablations/<id>/`), then in the
 //! cache (`<out>/cache/ablations/<id>/`), and trained into the cache only when absent.
 
-use crate::paper::{self, ReductionOp};
+use crate::paper;
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -93,42 +93,42 @@ pub fn variants() -> Vec<Variant> {
         let id = if is_default { AblationId::Default } else { AblationId::Variant(id) };
         v.push(Variant { id, table, param_label: label, is_default, env });
     };
-    for r in paper::SIGMA_ABLATION.rows {
+    for r in paper::SIGMA_ABLATION.rows.iter() {
         let mut e = base.clone();
         e.grid.sigma_cells = r.param;
-        push(paper::SIGMA_ABLATION.info.label, r.param_label, format!("sigma-{}", r.param), e);
+        push(&paper::SIGMA_ABLATION.info.label, &r.param_label, format!("sigma-{}", r.param), e);
     }
-    for r in paper::RHO_ABLATION.rows {
+    for r in paper::RHO_ABLATION.rows.iter() {
         let mut e = base.clone();
         e.grid.rho = r.param;
-        push(paper::RHO_ABLATION.info.label, r.param_label, format!("rho-{}", r.param), e);
+        push(&paper::RHO_ABLATION.info.label, &r.param_label, format!("rho-{}", r.param), e);
     }
-    for r in paper::COVERAGE_ABLATION.rows {
+    for r in paper::COVERAGE_ABLATION.rows.iter() {
         let mut e = base.clone();
         e.grid.coverage_m = r.param;
-        push(paper::COVERAGE_ABLATION.info.label, r.param_label, format!("coverage-{}", r.param), e);
+        push(&paper::COVERAGE_ABLATION.info.label, &r.param_label, format!("coverage-{}", r.param), e);
     }
-    for r in paper::RESOLUTION_ABLATION.rows {
+    for r in paper::RESOLUTION_ABLATION.rows.iter() {
         let mut e = base.clone();
         e.grid.n = r.param.n as usize;
         e.grid.sigma_cells = r.param.sigma;
-        push(paper::RESOLUTION_ABLATION.info.label, r.param_label, format!("resolution-{}", r.param.n), e);
+        push(&paper::RESOLUTION_ABLATION.info.label, &r.param_label, format!("resolution-{}", r.param.n), e);
     }
-    for r in paper::REDUCTION_SIZE_ABLATION.rows {
+    for r in paper::REDUCTION_SIZE_ABLATION.rows.iter() {
         let mut e = base.clone();
         e.grid.reduce_to = r.param as usize;
-        push(paper::REDUCTION_SIZE_ABLATION.info.label, r.param_label, format!("reduce-{}", r.param), e);
+        push(&paper::REDUCTION_SIZE_ABLATION.info.label, &r.param_label, format!("reduce-{}", r.param), e);
     }
-    for r in paper::REDUCTION_OPERATOR_ABLATION.rows {
+    for r in paper::REDUCTION_OPERATOR_ABLATION.rows.iter() {
         let mut e = base.clone();
-        let (red, name) = match r.param {
-            ReductionOp::Max => (Reduction::Max, "max"),
-            ReductionOp::Mean => (Reduction::Mean, "mean"),
+        let name = match r.param {
+            Reduction::Max => "max",
+            Reduction::Mean => "mean",
         };
-        e.grid.reduction = red;
-        push(paper::REDUCTION_OPERATOR_ABLATION.info.label, r.param_label, format!("op-{name}"), e);
+        e.grid.reduction = r.param;
+        push(&paper::REDUCTION_OPERATOR_ABLATION.info.label, &r.param_label, format!("op-{name}"), e);
     }
-    for r in paper::REWARD_ABLATION.rows {
+    for r in paper::REWARD_ABLATION.rows.iter() {
         let mut e = base.clone();
         // The paper prints its default (1/3, 1/3, 1/3) as 0.33: keep the preset's exact thirds.
         if !r.is_default {
@@ -137,8 +137,8 @@ pub fn variants() -> Vec<Variant> {
             e.reward.c3 = r.param.c3;
         }
         push(
-            paper::REWARD_ABLATION.info.label,
-            r.param_label,
+            &paper::REWARD_ABLATION.info.label,
+            &r.param_label,
             format!("reward-{}-{}-{}", r.param.c1, r.param.c2, r.param.c3),
             e,
         );
@@ -149,7 +149,7 @@ pub fn variants() -> Vec<Variant> {
 /// The paper tables whose rows are trained variants: those measured in the ablation
 /// setting (the S-shape tables vary execution only).
 pub fn tables() -> Vec<paper::LabelledTable> {
-    paper::ablation_tables().into_iter().filter(|t| t.info.setting == paper::ABLATION_SETTING).collect()
+    paper::ablation_tables().into_iter().filter(|t| t.info.setting == *paper::ABLATION_SETTING).collect()
 }
 
 /// The distinct non-default variants (each trained once).

@@ -41,7 +41,7 @@ impl AblationReport {
 pub fn run(st: &mut Stages<'_>) -> Result<AblationReport> {
     let opts = st.opts;
     let plan = &opts.plan;
-    let setting = crate::paper::ABLATION_SETTING;
+    let setting = *crate::paper::ABLATION_SETTING;
     let insts = match setting {
         crate::paper::Setting::Sim { size_m, level, .. } => plan.cell_instances(size_m, level),
         _ => unreachable!("the ablations are measured in a suite cell"),

@@ -108,7 +108,7 @@ pub fn table(ours: &[Efficiency]) -> String {
         }
         let _ = writeln!(s);
     };
-    row("Architecture", p.architecture.into(), &|_| "MLP [64, 64] tanh".into());
+    row("Architecture", p.architecture.clone(), &|_| "MLP [64, 64] tanh".into());
     row("Observation dimension", p.observation_dim.to_string(), &|e| e.obs_dim.to_string());
     row("Total parameters", p.total_parameters.to_string(), &|e| e.params.to_string());
     row("Parameters used at inference (actor)", "–".into(), &|e| e.actor_params.to_string());

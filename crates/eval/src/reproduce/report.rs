@@ -272,7 +272,7 @@ fn sshape_section(s: &mut String, r: &SShapeReport) {
         (&paper::SSHAPE_AMPLITUDE, SShapeSetting::AMPLITUDE),
         (&paper::SSHAPE_FREQUENCY, SShapeSetting::FREQUENCY),
     ] {
-        let lt = paper::ablation_table(t.info.label).expect("a table of the paper");
+        let lt = paper::ablation_table(&t.info.label).expect("a table of the paper");
         let _ = writeln!(s, "### {} (`{}`)\n", lt.info.caption, lt.info.label);
         let lines: Vec<tables::AblationLine<'_>> = lt
             .rows

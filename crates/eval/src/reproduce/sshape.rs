@@ -81,7 +81,7 @@ impl SShapeReport {
 
 /// The suite cell of both S-shape tables.
 pub fn cell() -> (u32, Level) {
-    match paper::SSHAPE_SETTING {
+    match *paper::SSHAPE_SETTING {
         Setting::Sim { size_m, level, .. } => (size_m, level),
         _ => unreachable!("the S-shape tables are measured in a suite cell"),
     }
