@@ -32,7 +32,7 @@ pub fn nav_preset(name: &str) -> PyResult<Preset> {
 
 /// A suite size from 5 or 20.
 pub fn suite_size(size: u32) -> PyResult<SuiteSize> {
-    size.to_string().parse().map_err(|e: String| PyValueError::new_err(format!("size: {e}")))
+    SuiteSize::try_from(size).map_err(|e| PyValueError::new_err(format!("size: {e}")))
 }
 
 /// A congestion level by name.

@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use std::path::PathBuf;
 use trinav_eval::registry::{default_policies_dir, Registry};
 use trinav_eval::runner::{self, EpisodeRow, EvalSpec, Files, World};
-use trinav_sim::Scenario;
+use trinav_sim::{Scenario, Termination};
 
 /// Suite targets per layout used by `trinav eval` (4 of the 8 the generator places).
 const SUITE_TARGETS: usize = 4;
@@ -21,7 +21,7 @@ fn row_dict<'py>(py: Python<'py>, r: &EpisodeRow) -> PyResult<Bound<'py, PyDict>
     match &r.instance.world {
         World::Suite { suite, size, level, layout_seed } => {
             d.set_item("suite", suite.as_str())?;
-            d.set_item("size", size)?;
+            d.set_item("size", size.metres())?;
             d.set_item("level", level.to_string())?;
             d.set_item("layout_seed", layout_seed)?;
         }
@@ -32,8 +32,8 @@ fn row_dict<'py>(py: Python<'py>, r: &EpisodeRow) -> PyResult<Bound<'py, PyDict>
         }
     }
     d.set_item("target", r.instance.target)?;
-    d.set_item("outcome", &r.outcome)?;
-    d.set_item("success", r.outcome == "success")?;
+    d.set_item("outcome", r.outcome.as_str())?;
+    d.set_item("success", r.outcome == Termination::Success)?;
     d.set_item("steps", r.steps)?;
     d.set_item("path_length", r.path_length)?;
     d.set_item("clearance", r.clearance)?;
@@ -116,9 +116,7 @@ pub fn evaluate<'py>(
         }
         None => {
             let levels = levels.iter().map(|l| level(l)).collect::<PyResult<Vec<_>>>()?;
-            for s in &sizes {
-                crate::config::suite_size(*s)?;
-            }
+            let sizes = sizes.iter().map(|s| crate::config::suite_size(*s)).collect::<PyResult<Vec<_>>>()?;
             let k = targets.unwrap_or(SUITE_TARGETS);
             if !(1..=8).contains(&k) {
                 return Err(PyValueError::new_err(format!(

@@ -5,7 +5,7 @@ use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use trinav_eval::calibrate::{search, Space};
-use trinav_eval::registry::{default_policies_dir, Registry};
+use trinav_eval::registry::Registry;
 
 /// Arguments of `trinav calibrate`.
 #[derive(clap::Args)]
@@ -17,15 +17,9 @@ pub struct Args {
     /// Output directory (per space: candidates.jsonl, resumed; report.md).
     #[arg(long, default_value = "out/calibrate")]
     pub out: PathBuf,
-    /// Directory of the shipped policies (default: ./policies or $TRINAV_POLICIES).
-    #[arg(long)]
-    pub policies: Option<PathBuf>,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
-    pub threads: Option<usize>,
-    /// Hide the progress bar.
-    #[arg(long)]
-    pub quiet: bool,
+    /// Policies, threads, progress.
+    #[command(flatten)]
+    pub run: super::common::RunArgs,
 }
 
 /// Runs the search over every space, printing each report.
@@ -38,7 +32,7 @@ pub fn run(args: Args) -> Result<()> {
         let stem = p.file_stem().and_then(|s| s.to_str()).context("--space: a file name is required")?;
         spaces.push((stem.to_string(), space));
     }
-    let registry = Registry::new(args.policies.clone().unwrap_or_else(default_policies_dir));
+    let registry = Registry::new(args.run.policies_dir());
     let probe = trinav_sim::Suite::Dense.cell(trinav_sim::SuiteSize::S5, trinav_sim::Level::Low, 0);
     for (_, s) in &spaces {
         for m in &s.methods {
@@ -47,13 +41,13 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads.unwrap_or(0))
+        .num_threads(args.run.threads.unwrap_or(0))
         .build()
         .context("thread pool")?;
     let _lock = trinav_core::io::lock_dir(&args.out)?;
     for (stem, space) in &spaces {
         let bar = ProgressBar::new(0);
-        if args.quiet {
+        if args.run.quiet {
             bar.set_draw_target(ProgressDrawTarget::hidden());
         }
         bar.set_style(

@@ -1,15 +1,16 @@
 //! `trinav eval`: planners x suite cells x instances, in parallel, resumable.
 
+use super::common::{Noise, RunArgs};
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use trinav_eval::manifest::{self, Manifest};
 use trinav_eval::method::MethodId;
-use trinav_eval::registry::{default_policies_dir, Registry};
+use trinav_eval::registry::Registry;
 use trinav_eval::runner::PlannerFactory;
 use trinav_eval::runner::{file_instances, instances, run_eval, EvalSpec, Files};
 use trinav_eval::summary::{summarise, to_csv, to_markdown};
-use trinav_sim::{DynamicsKind, Level, Scenario, Suite};
+use trinav_sim::{DynamicsKind, Level, Scenario, Suite, SuiteSize};
 
 /// Arguments of `trinav eval`.
 #[derive(clap::Args)]
@@ -29,12 +30,12 @@ pub struct Args {
     /// arena, traffic, mixed (docs/families.md).
     #[arg(long, default_value = "paper", conflicts_with = "scenarios")]
     pub suite: Suite,
-    /// World sizes (m), comma-separated: 5, 20.
+    /// World sizes (m), comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "5,20")]
-    pub sizes: Vec<u32>,
+    pub sizes: Vec<SuiteSize>,
     /// Congestion levels, comma-separated.
     #[arg(long, value_delimiter = ',', default_value = "none,low,moderate,high")]
-    pub levels: Vec<String>,
+    pub levels: Vec<Level>,
     /// Layout seeds per cell (default 96: with 4 targets, 384 episodes per cell, enough
     /// for a 95 % interval of +-5 points whatever the success rate).
     #[arg(long, default_value_t = 96)]
@@ -60,20 +61,17 @@ pub struct Args {
     /// files: default all of the file's).
     #[arg(long)]
     pub targets: Option<usize>,
-    /// Vehicle model: kinematic or quadrotor.
+    /// Vehicle model.
     #[arg(long, default_value = "kinematic")]
     pub dynamics: DynamicsKind,
-    /// Sensor noise: on (the scenario's noise model) or off.
-    #[arg(long, default_value = "on", value_parser = ["on", "off"])]
-    pub noise: String,
+    /// Sensor noise.
+    #[arg(long, default_value = "on")]
+    pub noise: Noise,
     /// Command latency (ms, 0 to 1000) for every world: a command takes effect this long
     /// after it is issued (the radio link of a real flight). Default: each scenario's own
     /// `vehicle.command_latency_s` (0 for suite cells).
     #[arg(long)]
     pub latency_ms: Option<f64>,
-    /// Directory of the shipped policies (default: ./policies or $TRINAV_POLICIES).
-    #[arg(long)]
-    pub policies: Option<PathBuf>,
     /// Output directory (episodes.csv, summary.csv, summary.md). An existing
     /// episodes.csv is resumed: only missing episodes run.
     #[arg(long, default_value = "out/eval")]
@@ -82,32 +80,24 @@ pub struct Args {
     /// Without it, a directory whose results were flown with other settings is refused.
     #[arg(long)]
     pub restart: bool,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
-    pub threads: Option<usize>,
-    /// Hide the progress bar.
-    #[arg(long)]
-    pub quiet: bool,
+    /// Policies, threads, progress.
+    #[command(flatten)]
+    pub run: RunArgs,
 }
 
 /// Runs the evaluation.
 pub fn run(args: Args) -> Result<()> {
     let (instances, files) = if args.scenarios.is_empty() {
-        let levels: Vec<Level> = args
-            .levels
-            .iter()
-            .map(|l| l.parse::<Level>().map_err(anyhow::Error::msg))
-            .collect::<Result<_>>()?;
-        for s in &args.sizes {
-            anyhow::ensure!(*s == 5 || *s == 20, "--sizes: {s} is not a suite size (allowed: 5, 20)");
-        }
         anyhow::ensure!(args.layouts >= 1, "--layouts must be at least 1");
         let targets = args.targets.unwrap_or(4);
         anyhow::ensure!(
             (1..=8).contains(&targets),
             "--targets: {targets} is out of range (allowed: 1..=8; the suite places 8 per world)"
         );
-        (instances(args.suite, &args.sizes, &levels, args.first_layout, args.layouts, targets), Files::new())
+        (
+            instances(args.suite, &args.sizes, &args.levels, args.first_layout, args.layouts, targets),
+            Files::new(),
+        )
     } else {
         anyhow::ensure!(args.repeats >= 1, "--repeats: 0 is out of range (allowed: at least 1)");
         let files = load_scenarios(&args.scenarios)?;
@@ -125,9 +115,9 @@ pub fn run(args: Args) -> Result<()> {
         instances,
         files,
         dynamics: args.dynamics,
-        sensor_noise: args.noise == "on",
+        sensor_noise: args.noise.is_on(),
     };
-    let registry = Registry::new(args.policies.clone().unwrap_or_else(default_policies_dir));
+    let registry = Registry::new(args.run.policies_dir());
     // Every method is built once before anything is written, so a bad name or file leaves
     // no half-made output directory behind.
     let manifest = Manifest::of(&spec, &registry)?;
@@ -140,7 +130,7 @@ pub fn run(args: Args) -> Result<()> {
     // One writer per output directory (episodes.csv is appended).
     let _lock = trinav_core::io::lock_dir(&args.out)?;
     manifest::claim(&args.out, &manifest, args.restart)?;
-    let summary = run_spec(&spec, &registry, &args.out, args.threads, args.quiet)?;
+    let summary = run_spec(&spec, &registry, &args.out, args.run.threads, args.run.quiet)?;
     println!("{summary}");
     println!("results: {}", args.out.display());
     Ok(())
@@ -298,9 +288,8 @@ mod tests {
     fn a_family_is_a_suite_its_manifest_records_its_parameters_and_bad_names_list_the_suites() {
         use clap::Parser;
         let e = Cli::try_parse_from(["eval", "--suite", "forrest"]).err().unwrap().to_string();
-        let want =
-            "unknown suite `forrest`; expected one of paper, dense, forest, walls, arena, traffic, mixed";
-        assert!(e.lines().next().unwrap().contains(want), "{e}");
+        assert!(e.contains("invalid value 'forrest' for '--suite <SUITE>'"), "{e}");
+        assert!(e.contains("[possible values: paper, dense, forest, walls, arena, traffic, mixed]"), "{e}");
         let out = tmp("family");
         eval(&out, &["--methods", "goal", "--suite", "walls"]).unwrap();
         let path = out.join(manifest::MANIFEST_FILE);

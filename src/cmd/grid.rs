@@ -25,8 +25,8 @@ pub struct Args {
     #[arg(long)]
     pub grid_config: Option<PathBuf>,
     /// Override the configuration's mode.
-    #[arg(long, value_parser = ["faithful", "fast"])]
-    pub mode: Option<String>,
+    #[arg(long)]
+    pub mode: Option<GridMode>,
     /// Skip the panels (NPY only).
     #[arg(long)]
     pub no_png: bool,
@@ -41,10 +41,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         }
         None => GridConfig::default(),
     };
-    match args.mode.as_deref() {
-        Some("fast") => cfg.mode = GridMode::Fast,
-        Some("faithful") => cfg.mode = GridMode::Faithful,
-        _ => {}
+    if let Some(mode) = args.mode {
+        cfg.mode = mode;
     }
     let text =
         std::fs::read_to_string(&args.trace).with_context(|| format!("reading {}", args.trace.display()))?;

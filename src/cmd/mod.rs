@@ -2,6 +2,7 @@
 
 pub mod bench;
 pub mod calibrate;
+pub mod common;
 pub mod eval;
 pub mod fly;
 pub mod grid;

@@ -4,7 +4,6 @@
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use std::sync::Mutex;
-use trinav_eval::registry::default_policies_dir;
 use trinav_eval::reproduce::{self as repro, Options, Plan, Progress};
 
 /// Arguments of `trinav reproduce`.
@@ -18,12 +17,9 @@ pub struct Args {
     /// interrupted run resumes from it.
     #[arg(long, default_value = "out/reproduce")]
     pub out: PathBuf,
-    /// Directory of the shipped policies (default: ./policies or $TRINAV_POLICIES).
-    #[arg(long)]
-    pub policies: Option<PathBuf>,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
-    pub threads: Option<usize>,
+    /// Policies, threads, progress.
+    #[command(flatten)]
+    pub run: super::common::RunArgs,
     /// Layout seeds per cell (default: 24 quick, 96 full).
     #[arg(long)]
     pub layouts: Option<u64>,
@@ -54,9 +50,6 @@ pub struct Args {
     /// Skip the figures.
     #[arg(long)]
     pub no_figures: bool,
-    /// Hide progress bars.
-    #[arg(long)]
-    pub quiet: bool,
 }
 
 struct Bars {
@@ -123,13 +116,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let _lock = trinav_core::io::lock_dir(&args.out)?;
     let opts = Options {
         out: args.out.clone(),
-        policies: args.policies.clone().unwrap_or_else(default_policies_dir),
-        threads: args.threads,
+        policies: args.run.policies_dir(),
+        threads: args.run.threads,
         plan,
         command,
         restart: args.restart,
     };
-    let progress = Bars { bar: Mutex::new(None), quiet: args.quiet };
+    let progress = Bars { bar: Mutex::new(None), quiet: args.run.quiet };
     let o = repro::run(&opts, &progress)?;
     println!("reproduction finished in {:.0} s ({} episodes run now)", o.seconds, o.episodes_run);
     println!("report: {}", o.report.display());

@@ -10,9 +10,6 @@ pub struct Args {
     /// The world: --scenario/--from FILE, --suite paper, or --training.
     #[command(flatten)]
     pub world: super::world::WorldArgs,
-    /// Layout seed of the generated world.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
     /// Write the scenario as TOML here (default: print to stdout unless --render is given).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -26,7 +23,7 @@ pub struct Args {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let sc = args.world.load(args.seed)?;
+    let sc = args.world.load()?;
     if let Some(out) = &args.out {
         std::fs::write(out, sc.to_toml_string()).with_context(|| format!("writing {}", out.display()))?;
         eprintln!("wrote {} ({} obstacles, {} targets)", out.display(), sc.obstacles.len(), sc.targets.len());

@@ -1,6 +1,7 @@
 //! `trinav simulate`: one episode of a scenario and target with a planner; prints the
 //! outcome, optionally writes a JSON Lines trace and renders the trajectory.
 
+use super::common::Noise;
 use anyhow::Context;
 use std::path::PathBuf;
 use trinav_core::Planner;
@@ -11,13 +12,9 @@ use trinav_sim::{
 /// Arguments of `trinav simulate`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The world: --scenario FILE, --suite paper, or --training.
+    /// The world: --scenario FILE, --suite paper, or --training; --seed.
     #[command(flatten)]
     pub world: super::world::WorldArgs,
-    /// Seed: the layout seed of a generated world and, unless --noise-seed is given, the
-    /// sensor-noise seed.
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
     /// Sensor-noise seed (default: --seed).
     #[arg(long)]
     pub noise_seed: Option<u64>,
@@ -30,10 +27,10 @@ pub struct Args {
     /// stays inside the workspace as NAME+fence (docs/planners.md).
     #[arg(long, default_value = "goal")]
     pub planner: String,
-    /// Sensor noise (range noise, dropouts, pose noise from the scenario): on or off.
-    #[arg(long, default_value = "on", value_parser = ["on", "off"])]
-    pub noise: String,
-    /// Dynamics model: kinematic or quadrotor.
+    /// Sensor noise (range noise, dropouts, pose noise from the scenario).
+    #[arg(long, default_value = "on")]
+    pub noise: Noise,
+    /// Dynamics model.
     #[arg(long, default_value = "kinematic")]
     pub dynamics: DynamicsKind,
     /// Write the trace (JSON Lines, docs/trace-format.md) here.
@@ -60,9 +57,9 @@ pub fn make_planner(name: &str, scenario: &Scenario, _seed: u64) -> anyhow::Resu
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let sc = args.world.load(args.seed)?;
-    let seed = args.noise_seed.unwrap_or(args.seed);
-    let opts = SimOptions { dynamics: args.dynamics, sensor_noise: args.noise == "on", seed };
+    let sc = args.world.load()?;
+    let seed = args.noise_seed.unwrap_or(args.world.seed);
+    let opts = SimOptions { dynamics: args.dynamics, sensor_noise: args.noise.is_on(), seed };
     let mut sim = Sim::new(&sc, args.target, &opts)?;
     let mut planner = make_planner(&args.planner, &sc, seed)?;
     let header = TraceHeader::new(&sim, &planner.name());

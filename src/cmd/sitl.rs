@@ -3,7 +3,7 @@
 
 use anyhow::Context;
 use std::io::Write;
-use std::net::SocketAddr;
+use std::net::{IpAddr, SocketAddr};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -19,7 +19,7 @@ pub struct Args {
     pub scenario: PathBuf,
     /// Address to listen on (loopback by default; CrazySim and cflib scan 19850-19859).
     #[arg(long, default_value = "127.0.0.1")]
-    pub bind: String,
+    pub bind: IpAddr,
     /// UDP port (0 picks a free one; the address is printed on the first line).
     #[arg(long, default_value_t = 19850)]
     pub port: u16,
@@ -109,9 +109,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let cfg = config(&args)?;
     let sc = Scenario::load(&args.scenario)?;
     let vehicle = SimVehicle::new(&sc, &cfg).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let addr: SocketAddr = format!("{}:{}", args.bind, args.port).parse().with_context(|| {
-        format!("--bind `{}` --port {}: not an IP address and port", args.bind, args.port)
-    })?;
+    let addr = SocketAddr::new(args.bind, args.port);
     if let Some(d) = args.duration {
         anyhow::ensure!(d > 0.0 && d.is_finite(), "--duration must be a positive number of seconds, got {d}");
     }

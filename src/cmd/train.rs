@@ -4,17 +4,16 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
+use clap::builder::PossibleValuesParser;
 use trinav_ppo::envs::Pendulum;
 use trinav_ppo::{Env, EnvFactory, PpoConfig, TrainOptions, Trainer};
 
 /// Arguments of `trinav train`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Training preset (environment + hyperparameters): `paper-standard`,
-    /// `paper-enhanced`, `paper-nomap`, `paper-nomap-sshape` (navigation, docs/training.md),
-    /// `trinav-avoid` (beyond the paper: passes the single obstacle on the line) or
-    /// `pendulum` (the learner check).
-    #[arg(long, default_value = "pendulum")]
+    /// Training preset (environment + hyperparameters): a navigation preset
+    /// (docs/training.md) or `pendulum` (the learner check).
+    #[arg(long, default_value = "pendulum", value_parser = PossibleValuesParser::new(preset_names()))]
     pub preset: String,
     /// Total environment steps (default: the preset's; on resume: the original run's).
     #[arg(long)]
@@ -55,6 +54,11 @@ pub struct Args {
     /// complete starting point for `--env-config`.
     #[arg(long)]
     pub print_env: bool,
+}
+
+/// Every preset `--preset` takes.
+fn preset_names() -> impl Iterator<Item = &'static str> {
+    trinav_nav::presets::PRESET_NAMES.into_iter().chain(["pendulum"])
 }
 
 /// Everything a preset defines.

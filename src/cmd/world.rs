@@ -10,24 +10,29 @@ pub struct WorldArgs {
     /// Scenario TOML file (validated; errors name the field).
     #[arg(long, visible_alias = "from", conflicts_with_all = ["suite", "training"])]
     pub scenario: Option<PathBuf>,
-    /// Use a generated suite cell: paper (fitted to the paper's tables), dense, or a world
-    /// family: forest, walls, arena, traffic, mixed (docs/families.md).
+    /// Use a generated suite cell: paper (fitted to the paper's tables), dense (the earlier
+    /// rules), or a world family (docs/families.md).
     #[arg(long, conflicts_with = "training")]
     pub suite: Option<Suite>,
     /// Use the paper's training world (20 x 20 m, 16 static cylinders).
     #[arg(long)]
     pub training: bool,
-    /// Suite size: 5 or 20 (m).
+    /// Suite size (m).
     #[arg(long, default_value = "20")]
     pub size: SuiteSize,
-    /// Suite congestion level: none, low, moderate, high.
+    /// Suite congestion level.
     #[arg(long, default_value = "high")]
     pub level: Level,
+    /// Layout seed of a generated world (`simulate`: also the sensor-noise seed unless
+    /// --noise-seed is given).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
 }
 
 impl WorldArgs {
-    /// Loads or generates the world; `seed` is the layout seed of a generated one.
-    pub fn load(&self, seed: u64) -> anyhow::Result<Scenario> {
+    /// Loads or generates the world (a generated one with layout seed `seed`).
+    pub fn load(&self) -> anyhow::Result<Scenario> {
+        let seed = self.seed;
         if let Some(p) = &self.scenario {
             Ok(Scenario::load(p)?)
         } else if self.training {

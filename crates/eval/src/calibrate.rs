@@ -48,6 +48,12 @@ fn default_first_layout() -> u64 {
 fn default_targets() -> usize {
     8
 }
+/// A suite size written as whole metres (`size = 5`).
+fn suite_size_m<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<SuiteSize, D::Error> {
+    let m = u32::deserialize(d)?;
+    SuiteSize::try_from(m).map_err(|e| serde::de::Error::custom(format!("size: {e}")))
+}
+
 fn default_methods() -> Vec<String> {
     vec!["mpc".into(), "ppo-nomap".into()]
 }
@@ -56,8 +62,9 @@ fn default_methods() -> Vec<String> {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Space {
-    /// World size, 5 or 20 (m).
-    pub size: u32,
+    /// World size, 5 or 20 (m; an integer in the file).
+    #[serde(deserialize_with = "suite_size_m")]
+    pub size: SuiteSize,
     /// Rules the listed values override.
     pub base: Suite,
     /// Layout seeds per cell.
@@ -93,17 +100,7 @@ impl Space {
         Ok(s)
     }
 
-    /// The suite size.
-    pub fn suite_size(&self) -> Result<SuiteSize> {
-        match self.size {
-            5 => Ok(SuiteSize::S5),
-            20 => Ok(SuiteSize::S20),
-            s => anyhow::bail!("size: {s} is not a suite size (allowed: 5, 20)"),
-        }
-    }
-
     fn check(&self) -> Result<()> {
-        self.suite_size()?;
         anyhow::ensure!(self.layouts >= 1, "layouts: 0 is out of range (allowed: at least 1)");
         anyhow::ensure!(
             (1..=64).contains(&self.targets),
@@ -121,7 +118,7 @@ impl Space {
             !self.values.is_empty() && self.values.values().all(|v| !v.is_empty()),
             "values: the parameter space is empty (list at least one value for at least one field)"
         );
-        let rules = self.base.rules(self.suite_size()?).with_context(|| {
+        let rules = self.base.rules(self.size).with_context(|| {
             format!(
                 "base: `{}` is a world family; calibrate fits the placement rules of paper or dense",
                 self.base
@@ -190,7 +187,7 @@ pub fn evaluate(
     rules: &SuiteRules,
     factory: &dyn PlannerFactory,
 ) -> Result<std::result::Result<Vec<CellStats>, String>> {
-    let size = space.suite_size()?;
+    let size = space.size;
     // Each layout once: the feasibility check and every (method, target) episode share it.
     let mut worlds = Vec::new();
     for level in Level::ALL {
@@ -264,8 +261,9 @@ impl Residual {
 }
 
 /// The residuals of `method` against the paper's row of its method, for one size.
-pub fn residuals(size: u32, cells: &[CellStats], method: &str) -> Vec<Residual> {
-    let (Some(pm), Some(table)) = (paper_method(method), paper::env_table(size)) else { return Vec::new() };
+pub fn residuals(size: SuiteSize, cells: &[CellStats], method: &str) -> Vec<Residual> {
+    let Some(pm) = paper_method(method) else { return Vec::new() };
+    let table = paper::env_table(size);
     let mut out = Vec::new();
     for row in table.rows.iter().filter(|r| r.method == pm) {
         let Some(c) = cells.iter().find(|c| c.method == method && c.level == row.level) else { continue };

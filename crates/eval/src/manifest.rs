@@ -16,7 +16,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use std::collections::BTreeMap;
 use std::path::Path;
-use trinav_sim::{SuiteDescription, SuiteSize};
+use trinav_sim::SuiteDescription;
 
 /// File name of the manifest inside an output directory.
 pub const MANIFEST_FILE: &str = "manifest.json";
@@ -67,12 +67,10 @@ impl Manifest {
         let mut suites: BTreeMap<String, BTreeMap<String, SuiteDescription>> = BTreeMap::new();
         for inst in &spec.instances {
             if let World::Suite { suite, size, .. } = &inst.world {
-                let sz = match size {
-                    5 => SuiteSize::S5,
-                    20 => SuiteSize::S20,
-                    s => anyhow::bail!("unknown suite size {s}; expected 5 or 20"),
-                };
-                suites.entry(suite.to_string()).or_default().insert(size.to_string(), suite.description(sz));
+                suites
+                    .entry(suite.to_string())
+                    .or_default()
+                    .insert(size.to_string(), suite.description(*size));
             }
         }
         let mut scenario_files = BTreeMap::new();

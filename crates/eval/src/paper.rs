@@ -21,7 +21,7 @@ use serde::Deserialize;
 use std::sync::LazyLock;
 use trinav_grid::Reduction;
 use trinav_nav::reward::RewardConfig;
-use trinav_sim::Level;
+use trinav_sim::{Level, SuiteSize};
 
 /// A mean and a standard deviation, as the paper prints `9.37 ± 1.20` (`[9.37, 1.20]` in
 /// the data file).
@@ -63,8 +63,8 @@ pub struct Metrics {
 pub enum Setting {
     /// Simulation (Webots, Crazyflie 2.1) in one suite cell with one method.
     Sim {
-        /// World side (m): 5 or 20.
-        size_m: u32,
+        /// World size.
+        size: SuiteSize,
         /// Congestion level.
         level: Level,
         /// Method evaluated (all ablation rows vary one parameter of this method).
@@ -72,8 +72,8 @@ pub enum Setting {
     },
     /// Simulation, every method in every level of one world size.
     SimAllLevels {
-        /// World side (m): 5 or 20.
-        size_m: u32,
+        /// World size.
+        size: SuiteSize,
     },
     /// Real Crazyflie 2.1 flights in a 1.63 x 2.0 m room, cylinders of radius 0.05 m,
     /// altitude 0.4 m, policy trained in Gazebo (CrazySim).
@@ -122,8 +122,8 @@ pub struct EnvTable {
     /// Label, caption, setting.
     #[serde(flatten)]
     pub info: TableInfo,
-    /// World side (m).
-    pub size_m: u32,
+    /// World size.
+    pub size: SuiteSize,
     /// 20 rows, level-major in the paper's order.
     pub rows: Vec<EnvRow>,
 }
@@ -132,8 +132,8 @@ pub struct EnvTable {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EnvTypeRow {
-    /// World side (m).
-    pub size_m: u32,
+    /// World size.
+    pub size: SuiteSize,
     /// Congestion level.
     pub level: Level,
     /// Number of static obstacles.
@@ -186,7 +186,11 @@ impl<P> AblationTable<P> {
     pub fn labelled_rows(&'static self) -> Vec<LabelledRow> {
         self.rows
             .iter()
-            .map(|r| LabelledRow { param_label: &r.param_label, is_default: r.is_default, metrics: r.metrics })
+            .map(|r| LabelledRow {
+                param_label: &r.param_label,
+                is_default: r.is_default,
+                metrics: r.metrics,
+            })
             .collect()
     }
 }
@@ -339,9 +343,11 @@ pub static RHO_ABLATION: Table<AblationTable<f64>> = LazyLock::new(|| &PAPER.rho
 /// `tab:grid_coverage_area_ablation`: side of the square area the grid covers (m).
 pub static COVERAGE_ABLATION: Table<AblationTable<f64>> = LazyLock::new(|| &PAPER.coverage_ablation);
 /// `tab:grid_ablation`: grid resolution n (with sigma scaled as n / 8).
-pub static RESOLUTION_ABLATION: Table<AblationTable<Resolution>> = LazyLock::new(|| &PAPER.resolution_ablation);
+pub static RESOLUTION_ABLATION: Table<AblationTable<Resolution>> =
+    LazyLock::new(|| &PAPER.resolution_ablation);
 /// `tab:grid_reduction_ablation`: side m of the down-scaled grid g (m x m features).
-pub static REDUCTION_SIZE_ABLATION: Table<AblationTable<u32>> = LazyLock::new(|| &PAPER.reduction_size_ablation);
+pub static REDUCTION_SIZE_ABLATION: Table<AblationTable<u32>> =
+    LazyLock::new(|| &PAPER.reduction_size_ablation);
 /// `tab:reduction_method_ablation`: block-reduction operator from G to g.
 pub static REDUCTION_OPERATOR_ABLATION: Table<AblationTable<Reduction>> =
     LazyLock::new(|| &PAPER.reduction_operator_ablation);
@@ -374,24 +380,22 @@ pub static ABLATION_SETTING: LazyLock<Setting> = LazyLock::new(|| PAPER.sigma_ab
 /// enhanced method (A = 0 is "the standard method without S-shape movement").
 pub static SSHAPE_SETTING: LazyLock<Setting> = LazyLock::new(|| PAPER.sshape_amplitude.info.setting);
 
-/// The environment-comparison table for a world side of 5 or 20 m.
-pub fn env_table(size_m: u32) -> Option<&'static EnvTable> {
-    match size_m {
-        5 => Some(&PAPER.env_comparison_5),
-        20 => Some(&PAPER.env_comparison_20),
-        _ => None,
+/// The environment-comparison table of a world size.
+pub fn env_table(size: SuiteSize) -> &'static EnvTable {
+    match size {
+        SuiteSize::S5 => &PAPER.env_comparison_5,
+        SuiteSize::S20 => &PAPER.env_comparison_20,
     }
 }
 
-/// The 20 rows of the environment comparison for a world side of 5 or 20 m; empty for any
-/// other size.
-pub fn env_comparison(size_m: u32) -> &'static [EnvRow] {
-    env_table(size_m).map_or(&[], |t| &t.rows)
+/// The 20 rows of the environment comparison of a world size.
+pub fn env_comparison(size: SuiteSize) -> &'static [EnvRow] {
+    &env_table(size).rows
 }
 
 /// One row of the environment comparison.
-pub fn env_row(method: MethodId, size_m: u32, level: Level) -> Option<&'static EnvRow> {
-    env_comparison(size_m).iter().find(|r| r.method == method && r.level == level)
+pub fn env_row(method: MethodId, size: SuiteSize, level: Level) -> Option<&'static EnvRow> {
+    env_comparison(size).iter().find(|r| r.method == method && r.level == level)
 }
 
 /// The nine ablation tables (six grid, reward, S-shape A and omega) in the paper's order,

@@ -17,6 +17,7 @@ use std::sync::Mutex;
 use trinav_core::Planner;
 use trinav_sim::{
     run_episode, Contact, DynamicsKind, Level, ObstacleKind, Scenario, Sim, SimOptions, Suite, SuiteSize,
+    Termination,
 };
 
 /// Where an instance's world comes from.
@@ -26,8 +27,8 @@ pub enum World {
     Suite {
         /// Which suite's rules (`paper` or `dense`).
         suite: Suite,
-        /// World size (5 or 20 m).
-        size: u32,
+        /// World size.
+        size: SuiteSize,
         /// Congestion level.
         level: Level,
         /// Layout seed of the suite generator.
@@ -70,12 +71,12 @@ fn mix64(mut z: u64) -> u64 {
 
 impl Instance {
     /// An instance of a suite.
-    pub fn suite(suite: Suite, size: u32, level: Level, layout_seed: u64, target: usize) -> Self {
+    pub fn suite(suite: Suite, size: SuiteSize, level: Level, layout_seed: u64, target: usize) -> Self {
         Self { world: World::Suite { suite, size, level, layout_seed }, target }
     }
 
     /// The suite coordinates (size, level, layout seed), or `None` for a scenario file.
-    pub fn suite_cell(&self) -> Option<(u32, Level, u64)> {
+    pub fn suite_cell(&self) -> Option<(SuiteSize, Level, u64)> {
         match self.world {
             World::Suite { size, level, layout_seed, .. } => Some((size, level, layout_seed)),
             World::File { .. } => None,
@@ -86,14 +87,7 @@ impl Instance {
     /// for a scenario file.
     pub fn scenario(&self, files: &Files) -> Result<Scenario> {
         match &self.world {
-            World::Suite { suite, size, level, layout_seed } => {
-                let size = match size {
-                    5 => SuiteSize::S5,
-                    20 => SuiteSize::S20,
-                    s => anyhow::bail!("unknown suite size {s}; expected 5 or 20"),
-                };
-                Ok(suite.cell(size, *level, *layout_seed))
-            }
+            World::Suite { suite, size, level, layout_seed } => Ok(suite.cell(*size, *level, *layout_seed)),
             World::File { scenario, .. } => files
                 .get(scenario)
                 .cloned()
@@ -111,7 +105,7 @@ impl Instance {
                 layout_seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
                     ^ (self.target as u64).wrapping_mul(0xBF58_476D_1CE4_E5B9)
                     ^ (suite_code(*suite) << 40)
-                    ^ (*size as u64) << 48
+                    ^ u64::from(size.metres()) << 48
                     ^ (level_rank(*level) as u64) << 56,
             ),
             World::File { scenario, repeat } => {
@@ -131,9 +125,15 @@ impl Instance {
     /// Sort key: suite instances first (suite, size, level, layout, target), then files.
     fn order_key(&self) -> (u8, u32, usize, u64, &str, u32, usize) {
         match &self.world {
-            World::Suite { suite, size, level, layout_seed } => {
-                (suite_code(*suite) as u8, *size, level_rank(*level), *layout_seed, "", 0, self.target)
-            }
+            World::Suite { suite, size, level, layout_seed } => (
+                suite_code(*suite) as u8,
+                size.metres(),
+                level_rank(*level),
+                *layout_seed,
+                "",
+                0,
+                self.target,
+            ),
             World::File { scenario, repeat } => (u8::MAX, 0, 0, 0, scenario.as_str(), *repeat, self.target),
         }
     }
@@ -156,7 +156,7 @@ fn suite_code(s: Suite) -> u64 {
 /// `first_layout`) times `targets` targets each.
 pub fn instances(
     suite: Suite,
-    sizes: &[u32],
+    sizes: &[SuiteSize],
     levels: &[Level],
     first_layout: u64,
     layouts: u64,
@@ -202,8 +202,8 @@ pub struct EpisodeRow {
     pub method: String,
     /// The instance flown.
     pub instance: Instance,
-    /// `success`, `collision`, `exit` or `timeout`.
-    pub outcome: String,
+    /// How the episode ended (`success`, `collision`, `exit` or `timeout` in the CSV).
+    pub outcome: Termination,
     /// Control steps taken.
     pub steps: usize,
     /// Path length (m).
@@ -299,7 +299,7 @@ pub fn fly(
     Ok(EpisodeRow {
         method: method.to_string(),
         instance: inst.clone(),
-        outcome: ep.termination.as_str().to_string(),
+        outcome: ep.termination,
         steps: ep.steps,
         path_length: metrics::path_length(&xy),
         clearance: metrics::mean_clearance(&centre),
@@ -506,7 +506,7 @@ impl EpisodeRow {
                 world: if f[18].is_empty() {
                     World::Suite {
                         suite: f[1].parse::<Suite>().map_err(|e| anyhow::anyhow!("suite: {e}"))?,
-                        size: f[2].parse().with_context(|| format!("size: `{}`", f[2]))?,
+                        size: f[2].parse::<SuiteSize>().map_err(|e| anyhow::anyhow!("size: {e}"))?,
                         level: f[3].parse::<Level>().map_err(|e| anyhow::anyhow!("level: {e}"))?,
                         layout_seed: f[4].parse().with_context(|| format!("layout_seed: `{}`", f[4]))?,
                     }
@@ -518,7 +518,7 @@ impl EpisodeRow {
                 },
                 target: f[5].parse().with_context(|| format!("target: `{}`", f[5]))?,
             },
-            outcome: f[6].clone(),
+            outcome: f[6].parse::<Termination>().map_err(|e| anyhow::anyhow!("outcome: {e}"))?,
             steps: f[7].parse()?,
             path_length: num(8)?,
             clearance: optn(9)?,
@@ -550,8 +550,8 @@ mod tests {
     fn row(contact: Option<Contact>) -> EpisodeRow {
         EpisodeRow {
             method: "mpc".into(),
-            instance: Instance::suite(Suite::Paper, 5, Level::High, 3, 1),
-            outcome: if contact.is_some() { "collision" } else { "success" }.into(),
+            instance: Instance::suite(Suite::Paper, SuiteSize::S5, Level::High, 3, 1),
+            outcome: if contact.is_some() { Termination::Collision } else { Termination::Success },
             steps: 41,
             path_length: 2.0500000000000003,
             clearance: Some(0.1 + 0.2),
@@ -625,5 +625,15 @@ mod tests {
         std::fs::write(&path, format!("{}{line}{line}", EpisodeRow::header())).unwrap();
         let e = read_rows(&path).unwrap_err().to_string();
         assert!(e.contains("rock"), "{e}");
+    }
+
+    #[test]
+    fn an_unknown_outcome_is_refused_naming_the_column_and_the_outcomes() {
+        let path = tmp("badoutcome");
+        let line = row(None).to_line().replace("success", "crashed");
+        std::fs::write(&path, format!("{}{line}{line}", EpisodeRow::header())).unwrap();
+        let e = read_rows(&path).unwrap_err().to_string();
+        let want = "outcome: unknown termination `crashed` (allowed: success, collision, exit, timeout)";
+        assert!(e.contains(want), "{e}");
     }
 }

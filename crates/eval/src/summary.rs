@@ -12,7 +12,7 @@ use crate::runner::{level_rank, EpisodeRow, World};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write;
-use trinav_sim::Level;
+use trinav_sim::{Level, SuiteSize, Termination};
 
 /// A collision whose obstacle a beam first returned from fewer than this many control
 /// steps (1 s) before contact counts as late: at 0.5 m/s and 1 rad/s (turning radius
@@ -25,8 +25,8 @@ pub const LATE_WARNING_STEPS: usize = 10;
 pub enum Cell {
     /// A suite cell.
     Suite {
-        /// World size (m).
-        size: u32,
+        /// World size.
+        size: SuiteSize,
         /// Congestion level.
         level: Level,
     },
@@ -44,12 +44,12 @@ impl Cell {
     }
 
     /// Whether this is the suite cell (`size`, `level`).
-    pub fn is_suite(&self, size: u32, level: Level) -> bool {
+    pub fn is_suite(&self, size: SuiteSize, level: Level) -> bool {
         *self == Cell::Suite { size, level }
     }
 
     /// The suite size, or `None` for a scenario file.
-    pub fn size(&self) -> Option<u32> {
+    pub fn size(&self) -> Option<SuiteSize> {
         match self {
             Cell::Suite { size, .. } => Some(*size),
             Cell::File(_) => None,
@@ -58,7 +58,7 @@ impl Cell {
 
     fn order_key(&self) -> (u8, u32, usize, &str) {
         match self {
-            Cell::Suite { size, level } => (0, *size, level_rank(*level), ""),
+            Cell::Suite { size, level } => (0, size.metres(), level_rank(*level), ""),
             Cell::File(f) => (1, 0, 0, f.as_str()),
         }
     }
@@ -138,7 +138,7 @@ fn layout_success(rows: &[&EpisodeRow]) -> Vec<f64> {
     for r in rows {
         if let Some((_, _, layout)) = r.instance.suite_cell() {
             let e = by_layout.entry(layout).or_default();
-            e.0 += usize::from(r.outcome == "success");
+            e.0 += usize::from(r.outcome == Termination::Success);
             e.1 += 1;
         }
     }
@@ -148,7 +148,7 @@ fn layout_success(rows: &[&EpisodeRow]) -> Vec<f64> {
 }
 
 /// The paper's success rate (%) of a method in a suite cell, where the paper has one.
-pub fn paper_success(method: &str, size: u32, level: Level) -> Option<f64> {
+pub fn paper_success(method: &str, size: SuiteSize, level: Level) -> Option<f64> {
     let m = crate::reproduce::tables::paper_method(method)?;
     crate::paper::env_row(m, size, level).map(|r| r.metrics.success_pct)
 }
@@ -171,8 +171,8 @@ pub fn summarise(rows: &[EpisodeRow], method_order: &[String]) -> Vec<CellSummar
         .into_iter()
         .map(|((_, _, method), (cell, rs))| {
             let n = rs.len();
-            let count = |o: &str| rs.iter().filter(|r| r.outcome == o).count();
-            let ok: Vec<&&EpisodeRow> = rs.iter().filter(|r| r.outcome == "success").collect();
+            let count = |o: Termination| rs.iter().filter(|r| r.outcome == o).count();
+            let ok: Vec<&&EpisodeRow> = rs.iter().filter(|r| r.outcome == Termination::Success).collect();
             let succ = ok.len();
             let col = |f: &dyn Fn(&EpisodeRow) -> Option<f64>, only_ok: bool| {
                 let v: Vec<f64> = if only_ok {
@@ -188,7 +188,7 @@ pub fn summarise(rows: &[EpisodeRow], method_order: &[String]) -> Vec<CellSummar
                 episodes: n,
                 successes: succ,
                 success: wilson(succ, n, Z95),
-                collisions: count("collision"),
+                collisions: count(Termination::Collision),
                 collisions_moving: rs
                     .iter()
                     .filter(|r| r.contact.is_some_and(|c| c.kind == trinav_sim::ObstacleKind::Moving))
@@ -199,8 +199,8 @@ pub fn summarise(rows: &[EpisodeRow], method_order: &[String]) -> Vec<CellSummar
                         r.contact.is_some_and(|c| c.warning_steps.is_none_or(|w| w < LATE_WARNING_STEPS))
                     })
                     .count(),
-                exits: count("exit"),
-                timeouts: count("timeout"),
+                exits: count(Termination::Exit),
+                timeouts: count(Termination::Timeout),
                 plan_time_ms: rs.iter().map(|r| r.plan_time_ms).sum::<f64>() / n.max(1) as f64,
                 path_length: col(&|r| Some(r.path_length), true),
                 clearance: col(&|r| r.clearance, false),
@@ -261,7 +261,7 @@ pub fn to_csv(cells: &[CellSummary]) -> String {
 }
 
 /// Paper reference numbers for one cell: success %, plan time (ms).
-pub type PaperLookup<'a> = &'a dyn Fn(&str, u32, Level) -> Option<f64>;
+pub type PaperLookup<'a> = &'a dyn Fn(&str, SuiteSize, Level) -> Option<f64>;
 
 /// One Markdown table row: `first` (level or scenario), then the method's figures, with a
 /// paper column when `paper` is `Some`.
@@ -287,7 +287,7 @@ fn markdown_row(s: &mut String, first: &str, c: &CellSummary, paper: Option<Stri
 /// rate beside ours when `paper` knows it; scenario files follow in a block of their own.
 pub fn to_markdown(cells: &[CellSummary], paper: Option<PaperLookup<'_>>) -> String {
     let mut s = String::new();
-    let mut sizes: Vec<u32> = cells.iter().filter_map(|c| c.cell.size()).collect();
+    let mut sizes: Vec<SuiteSize> = cells.iter().filter_map(|c| c.cell.size()).collect();
     sizes.dedup();
     for size in sizes {
         let _ = writeln!(s, "\n#### {size} x {size} m\n");
@@ -389,8 +389,14 @@ mod tests {
     fn row(method: &str, outcome: &str, len: f64) -> EpisodeRow {
         EpisodeRow {
             method: method.into(),
-            instance: crate::runner::Instance::suite(trinav_sim::Suite::Paper, 5, Level::High, 0, 0),
-            outcome: outcome.into(),
+            instance: crate::runner::Instance::suite(
+                trinav_sim::Suite::Paper,
+                SuiteSize::S5,
+                Level::High,
+                0,
+                0,
+            ),
+            outcome: outcome.parse().unwrap(),
             steps: 10,
             path_length: len,
             clearance: Some(1.0),
@@ -429,8 +435,13 @@ mod tests {
         for layout in 0..10u64 {
             for t in 0..4usize {
                 let mut r = row("mpc", if (t as u64) < layout { "success" } else { "collision" }, 1.0);
-                r.instance =
-                    crate::runner::Instance::suite(trinav_sim::Suite::Paper, 5, Level::High, layout, t);
+                r.instance = crate::runner::Instance::suite(
+                    trinav_sim::Suite::Paper,
+                    SuiteSize::S5,
+                    Level::High,
+                    layout,
+                    t,
+                );
                 rows.push(r);
             }
         }

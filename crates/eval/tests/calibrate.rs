@@ -69,12 +69,12 @@ fn residuals_follow_the_paper_rows_and_tolerances() {
         cell(Level::Moderate, Some((2.5, 0.3)), Some((1.26, 0.1))),
         cell(Level::High, Some((2.5, 0.3)), Some((1.19 * 0.85, 0.1))),
     ];
-    let r = residuals(5, &cells, "mpc");
+    let r = residuals(trinav_sim::SuiteSize::S5, &cells, "mpc");
     assert_eq!(r.len(), 5);
     assert_eq!(r.iter().filter(|x| x.ok()).count(), 4);
     let high = r.iter().find(|x| x.level == Level::High).unwrap();
     assert!((high.rel() + 0.15).abs() < 1e-9 && !high.ok());
     assert!((score(&r) - 1.5f64.powi(2)).abs() < 1e-9);
-    assert!(residuals(5, &cells, "dwa").is_empty(), "the paper has no DWA row");
+    assert!(residuals(trinav_sim::SuiteSize::S5, &cells, "dwa").is_empty(), "the paper has no DWA row");
     assert_eq!(score(&[]), f64::INFINITY);
 }

@@ -22,7 +22,7 @@ fn dir(name: &str) -> PathBuf {
 fn spec(methods: &[&str], suite: Suite) -> EvalSpec {
     EvalSpec {
         methods: methods.iter().map(|m| m.to_string()).collect(),
-        instances: instances(suite, &[5], &[Level::Low], 0, 1, 1),
+        instances: instances(suite, &[trinav_sim::SuiteSize::S5], &[Level::Low], 0, 1, 1),
         files: Files::new(),
         dynamics: DynamicsKind::Kinematic,
         sensor_noise: true,

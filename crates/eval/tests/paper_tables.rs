@@ -12,17 +12,20 @@ use trinav_sim::{Level, SuiteSize};
 /// bit: one per kind of table and column.
 #[test]
 fn the_data_file_holds_the_papers_values() {
-    let r = env_row(MethodId::PpoNoMap, 5, Level::None).unwrap();
+    let r = env_row(MethodId::PpoNoMap, SuiteSize::S5, Level::None).unwrap();
     assert_eq!((r.metrics.success_pct, r.metrics.plan_time_ms), (100.0, 101.84));
     assert_eq!(r.metrics.path_length_m, MeanStd { mean: 2.59, std: 0.48 });
     assert_eq!(r.metrics.clearance_m, None);
-    let r = env_row(MethodId::PpoNoMapSshape, 5, Level::High).unwrap();
+    let r = env_row(MethodId::PpoNoMapSshape, SuiteSize::S5, Level::High).unwrap();
     assert_eq!(r.as_printed, "PPO-NoGrid-WithSshape");
     assert_eq!(r.metrics.clearance_m, Some(MeanStd { mean: 1.10, std: 0.05 }));
-    let r = env_row(MethodId::Mpc, 20, Level::High).unwrap();
+    let r = env_row(MethodId::Mpc, SuiteSize::S20, Level::High).unwrap();
     assert_eq!(r.metrics.smoothness, MeanStd { mean: 3.67, std: 1.90 });
     assert_eq!(r.metrics.energy_j, None);
-    assert_eq!(ENV_TYPES[5], EnvTypeRow { size_m: 20, level: Level::Low, static_obstacles: 4, dynamic_obstacles: 4 });
+    assert_eq!(
+        ENV_TYPES[5],
+        EnvTypeRow { size: SuiteSize::S20, level: Level::Low, static_obstacles: 4, dynamic_obstacles: 4 }
+    );
     assert_eq!(RHO_ABLATION.rows[1].param, 0.5);
     assert_eq!(RHO_ABLATION.rows[1].metrics.plan_time_ms, 81.04);
     assert_eq!(COVERAGE_ABLATION.rows[0].metrics.smoothness, MeanStd { mean: 3.42, std: 1.44 });
@@ -43,10 +46,19 @@ fn the_data_file_holds_the_papers_values() {
     assert_eq!(MODEL_EFFICIENCY.max_control_frequency_hz, 1238.3);
     assert_eq!(MODEL_EFFICIENCY.architecture, "MLP [64, 64]");
     let b = &REAL_FOUR_STATIC.rows[1];
-    assert_eq!((b.path_length_m, b.clearance_m, b.plan_time_ms, b.smoothness), (1.410, Some(0.235), 40.841, 7.034));
+    assert_eq!(
+        (b.path_length_m, b.clearance_m, b.plan_time_ms, b.smoothness),
+        (1.410, Some(0.235), 40.841, 7.034)
+    );
     assert_eq!(REAL_ONE_STATIC.rows[0].clearance_m, Some(0.464));
-    assert_eq!(*ABLATION_SETTING, Setting::Sim { size_m: 20, level: Level::Moderate, method: MethodId::PpoStandard });
-    assert_eq!(*SSHAPE_SETTING, Setting::Sim { size_m: 20, level: Level::High, method: MethodId::PpoEnhanced });
+    assert_eq!(
+        *ABLATION_SETTING,
+        Setting::Sim { size: SuiteSize::S20, level: Level::Moderate, method: MethodId::PpoStandard }
+    );
+    assert_eq!(
+        *SSHAPE_SETTING,
+        Setting::Sim { size: SuiteSize::S20, level: Level::High, method: MethodId::PpoEnhanced }
+    );
 }
 
 #[test]
@@ -70,11 +82,12 @@ fn settings_and_energy_columns_are_where_the_paper_has_them() {
         let sshape = t.info.setting == *SSHAPE_SETTING;
         assert!(t.rows.iter().all(|r| r.metrics.energy_j.is_some() == sshape), "{}", t.info.label);
     }
-    for size in [5, 20] {
+    for size in SuiteSize::ALL {
         assert!(env_comparison(size).iter().all(|r| r.metrics.energy_j.is_none()));
     }
     for t in REAL_TABLES.iter() {
-        let obstacles = !matches!(t.info.setting, Setting::RealWorld { static_obstacles: 0, dynamic_obstacles: 0 });
+        let obstacles =
+            !matches!(t.info.setting, Setting::RealWorld { static_obstacles: 0, dynamic_obstacles: 0 });
         assert!(t.rows.iter().all(|r| r.clearance_m.is_some() == obstacles), "{}", t.info.label);
     }
 }
@@ -91,15 +104,15 @@ fn spec_success_rates_at_high_congestion() {
     let success = |m: &str, size| {
         env_row(MethodId::from_paper_name(m).unwrap(), size, Level::High).unwrap().metrics.success_pct
     };
-    let five: Vec<f64> = names.iter().map(|m| success(m, 5)).collect();
+    let five: Vec<f64> = names.iter().map(|m| success(m, SuiteSize::S5)).collect();
     assert_eq!(five, [79.0, 81.0, 88.0, 94.0, 90.0]);
-    let twenty: Vec<f64> = names.iter().map(|m| success(m, 20)).collect();
+    let twenty: Vec<f64> = names.iter().map(|m| success(m, SuiteSize::S20)).collect();
     assert_eq!(twenty, [62.0, 62.0, 79.0, 83.0, 71.0]);
 }
 
 #[test]
 fn env_tables_are_complete_grids() {
-    for size in [5, 20] {
+    for size in SuiteSize::ALL {
         let rows = env_comparison(size);
         assert_eq!(rows.len(), 20);
         for level in Level::ALL {
@@ -114,23 +127,21 @@ fn env_tables_are_complete_grids() {
             assert_eq!(MethodId::from_paper_name(&r.as_printed), Some(r.method));
         }
     }
-    assert!(env_comparison(7).is_empty());
-    assert_eq!(env_row(MethodId::Mpc, 7, Level::High), None);
 }
 
 #[test]
 fn pinned_cells() {
-    let r = env_row(MethodId::PpoEnhanced, 5, Level::High).unwrap();
+    let r = env_row(MethodId::PpoEnhanced, SuiteSize::S5, Level::High).unwrap();
     assert_eq!(r.metrics.plan_time_ms, 158.62);
     assert_eq!(r.metrics.path_length_m, MeanStd { mean: 2.97, std: 0.98 });
     assert_eq!(r.metrics.smoothness, MeanStd { mean: 4.24, std: 2.55 });
-    let r = env_row(MethodId::Mpc, 20, Level::Moderate).unwrap();
+    let r = env_row(MethodId::Mpc, SuiteSize::S20, Level::Moderate).unwrap();
     assert_eq!(r.metrics.plan_time_ms, 29.42);
     assert_eq!(r.metrics.clearance_m, Some(MeanStd { mean: 1.71, std: 0.33 }));
     let success = |m, size, level| env_row(m, size, level).map(|r| r.metrics.success_pct);
-    assert_eq!(success(MethodId::PpoNoMapSshape, 5, Level::Low), Some(93.0));
-    assert_eq!(success(MethodId::PpoStandard, 20, Level::None), Some(100.0));
-    assert_eq!(success(MethodId::PpoEnhanced, 20, Level::Moderate), Some(92.0));
+    assert_eq!(success(MethodId::PpoNoMapSshape, SuiteSize::S5, Level::Low), Some(93.0));
+    assert_eq!(success(MethodId::PpoStandard, SuiteSize::S20, Level::None), Some(100.0));
+    assert_eq!(success(MethodId::PpoEnhanced, SuiteSize::S20, Level::Moderate), Some(92.0));
 }
 
 #[test]
@@ -155,7 +166,7 @@ fn ablation_tables_have_the_papers_rows() {
 
 #[test]
 fn every_ablation_default_row_is_the_standard_method_at_20_moderate() {
-    let reference = env_row(MethodId::PpoStandard, 20, Level::Moderate).unwrap().metrics;
+    let reference = env_row(MethodId::PpoStandard, SuiteSize::S20, Level::Moderate).unwrap().metrics;
     let defaults = [
         SIGMA_ABLATION.default_row().unwrap().metrics,
         RHO_ABLATION.default_row().unwrap().metrics,
@@ -217,12 +228,11 @@ fn labels_are_unique_and_scenario_counts_match_the_spec() {
     labels.sort();
     labels.dedup();
     assert_eq!(labels.len(), n);
-    let high20 = ENV_TYPES.iter().find(|r| r.size_m == 20 && r.level == Level::High).unwrap();
+    let high20 = ENV_TYPES.iter().find(|r| r.size == SuiteSize::S20 && r.level == Level::High).unwrap();
     assert_eq!((high20.static_obstacles, high20.dynamic_obstacles), (16, 16));
     // The simulator's suite generator uses the same counts.
     for r in ENV_TYPES.iter() {
-        let size = if r.size_m == 5 { SuiteSize::S5 } else { SuiteSize::S20 };
-        let (s, d) = r.level.counts(size);
+        let (s, d) = r.level.counts(r.size);
         assert_eq!((s as u32, d as u32), (r.static_obstacles, r.dynamic_obstacles));
     }
 }

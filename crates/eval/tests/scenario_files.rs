@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use trinav_eval::registry::Registry;
 use trinav_eval::runner::{file_instances, read_rows, run_eval, EvalSpec, Files, Instance, World};
 use trinav_eval::summary::{summarise, to_csv, to_markdown, Cell};
-use trinav_sim::{DynamicsKind, Scenario};
+use trinav_sim::{DynamicsKind, Scenario, Termination};
 
 fn repo() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
@@ -46,7 +46,7 @@ fn scenario_files_are_flown_summarised_and_resumed() {
     for r in &rows {
         let World::File { scenario, .. } = &r.instance.world else { panic!("a suite row: {r:?}") };
         // MPC goes around the cylinder on the line; the blind goal seeker hits it.
-        let want = if r.method == "mpc" { "success" } else { "collision" };
+        let want = if r.method == "mpc" { Termination::Success } else { Termination::Collision };
         assert_eq!(r.outcome, want, "{} on {scenario}", r.method);
     }
     // Noise off: the two repeats are the same episode.
@@ -101,7 +101,8 @@ fn repeats_differ_in_seed_and_the_seed_follows_the_base_name() {
     // Suite seeds are what they were before scenario files existed (shipped results depend
     // on them).
     assert_eq!(
-        Instance::suite(trinav_sim::Suite::Dense, 5, trinav_sim::Level::High, 3, 1).sim_seed(),
+        Instance::suite(trinav_sim::Suite::Dense, trinav_sim::SuiteSize::S5, trinav_sim::Level::High, 3, 1)
+            .sim_seed(),
         SUITE_5_HIGH_3_1
     );
 }

@@ -51,6 +51,7 @@ pub enum Reduction {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[cfg_attr(feature = "std", derive(serde::Serialize, serde::Deserialize))]
 #[cfg_attr(feature = "std", serde(rename_all = "kebab-case"))]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum GridMode {
     /// Algorithms 1 and 2 with the SPEC fixes: the robot-centred, heading-aligned grid is
     /// resampled (bilinear) through the exact rigid motion every step and multiplied by rho.

@@ -153,10 +153,8 @@ pub fn randomize(s: &mut Scenario, target: usize, r: &Randomization, rng: &mut C
             // the vehicle disc and the capture discs stay clear of it (otherwise the
             // episode is left without a blocker).
             let clear_start = (c - start).norm() > b.radius + 0.2;
-            let clear_targets = s
-                .targets
-                .iter()
-                .all(|t| (c - Vec2::new(t.x, t.y)).norm() > b.radius + t.radius + 0.1);
+            let clear_targets =
+                s.targets.iter().all(|t| (c - Vec2::new(t.x, t.y)).norm() > b.radius + t.radius + 0.1);
             if clear_start && clear_targets {
                 s.obstacles.push(ObstacleSpec::cylinder(c.x, c.y, b.radius));
             }

@@ -287,7 +287,10 @@ fn mix_draws_every_suite_and_the_blocker_keeps_every_world_valid() {
         assert!(seen.contains(suite.as_str()), "{} never drawn: {seen:?}", suite.as_str());
     }
     let mut cfg = NavEnvConfig {
-        world: trinav_nav::WorldDistribution::Mix { suites: vec![], cells: vec![(SuiteSize::S5, Level::Low)] },
+        world: trinav_nav::WorldDistribution::Mix {
+            suites: vec![],
+            cells: vec![(SuiteSize::S5, Level::Low)],
+        },
         ..Default::default()
     };
     assert_eq!(NavEnv::new(cfg.clone()).err().unwrap().field, "world.suites");

@@ -61,6 +61,7 @@ pub trait Dynamics: Send {
 
 /// Which dynamics model a run uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, serde::Serialize, serde::Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum DynamicsKind {
     /// Constant-speed unicycle with a first-order yaw-rate response ([`crate::Kinematic`]).

@@ -61,6 +61,25 @@ impl Termination {
     }
 }
 
+impl Termination {
+    /// Every way an episode ends.
+    pub const ALL: [Termination; 4] =
+        [Termination::Success, Termination::Collision, Termination::Exit, Termination::Timeout];
+}
+
+impl std::str::FromStr for Termination {
+    type Err = String;
+    /// The inverse of [`Termination::as_str`].
+    fn from_str(s: &str) -> Result<Self, String> {
+        Termination::ALL.into_iter().find(|t| t.as_str() == s).ok_or_else(|| {
+            format!(
+                "unknown termination `{s}` (allowed: {})",
+                Termination::ALL.map(|t| t.as_str()).join(", ")
+            )
+        })
+    }
+}
+
 impl std::fmt::Display for Termination {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.as_str())

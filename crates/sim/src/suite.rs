@@ -30,13 +30,16 @@ use trinav_core::geometry::point_segment_distance;
 use trinav_core::{Segment, Shape, Vec2};
 
 /// Workspace size of a suite cell.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum SuiteSize {
     /// 5 x 5 m.
     #[serde(rename = "5")]
+    #[cfg_attr(feature = "clap", value(name = "5", alias = "5x5"))]
     S5,
     /// 20 x 20 m.
     #[serde(rename = "20")]
+    #[cfg_attr(feature = "clap", value(name = "20", alias = "20x20"))]
     S20,
 }
 
@@ -46,19 +49,32 @@ impl SuiteSize {
 
     /// Side length (m).
     pub fn side_m(&self) -> f64 {
+        f64::from(self.metres())
+    }
+
+    /// Side length in whole metres (5 or 20), as CSVs and tables print it.
+    pub fn metres(&self) -> u32 {
         match self {
-            SuiteSize::S5 => 5.0,
-            SuiteSize::S20 => 20.0,
+            SuiteSize::S5 => 5,
+            SuiteSize::S20 => 20,
         }
     }
 }
 
 impl std::fmt::Display for SuiteSize {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            SuiteSize::S5 => "5",
-            SuiteSize::S20 => "20",
-        })
+        write!(f, "{}", self.metres())
+    }
+}
+
+impl TryFrom<u32> for SuiteSize {
+    type Error = String;
+    /// A side in whole metres: 5 or 20.
+    fn try_from(m: u32) -> Result<Self, String> {
+        SuiteSize::ALL
+            .into_iter()
+            .find(|s| s.metres() == m)
+            .ok_or_else(|| format!("{m} is not a suite size (allowed: 5, 20)"))
     }
 }
 
@@ -75,6 +91,7 @@ impl std::str::FromStr for SuiteSize {
 
 /// Congestion level of a suite cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Level {
     /// No obstacles.
@@ -149,6 +166,7 @@ impl std::str::FromStr for Level {
 /// [`crate::family`] (docs/families.md), a generalisation benchmark over the same cell keys
 /// and layout seeds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "lowercase")]
 pub enum Suite {
     /// Rules fitted to the paper's tables (the default).

@@ -43,7 +43,7 @@ pub fn run(st: &mut Stages<'_>) -> Result<AblationReport> {
     let plan = &opts.plan;
     let setting = *crate::paper::ABLATION_SETTING;
     let insts = match setting {
-        crate::paper::Setting::Sim { size_m, level, .. } => plan.cell_instances(size_m, level),
+        crate::paper::Setting::Sim { size, level, .. } => plan.cell_instances(size, level),
         _ => unreachable!("the ablations are measured in a suite cell"),
     };
     let cache = opts.out.join("cache").join("ablations");

@@ -7,7 +7,7 @@ use crate::method::MethodId;
 use crate::runner::{EpisodeRow, Instance};
 use crate::summary::{summarise, to_csv, CellSummary};
 use anyhow::Result;
-use trinav_sim::Suite;
+use trinav_sim::{Suite, SuiteSize};
 use trinav_viz::bars::Whisker;
 
 /// What the environment comparison produced.
@@ -21,7 +21,7 @@ pub struct EnvReport {
     /// Per-cell summaries on the plan's suite.
     pub cells: Vec<CellSummary>,
     /// The success and energy bars of each world size (empty without figures).
-    pub figures: Vec<(u32, Vec<Figure>)>,
+    pub figures: Vec<(SuiteSize, Vec<Figure>)>,
     /// Per-cell summaries on the dense suite, when that second table ran.
     pub dense: Option<Vec<CellSummary>>,
 }
@@ -73,7 +73,7 @@ fn suite_instances(st: &Stages<'_>, suite: Suite) -> Vec<Instance> {
 }
 
 /// The success and energy bars of one world size; a failed figure becomes a note.
-fn bars(st: &mut Stages<'_>, size: u32, r: &EnvReport) -> Vec<Figure> {
+fn bars(st: &mut Stages<'_>, size: SuiteSize, r: &EnvReport) -> Vec<Figure> {
     let fig_dir = st.opts.out.join("figures");
     let success = figures::method_bars(
         &fig_dir.join(format!("success_{size}")),

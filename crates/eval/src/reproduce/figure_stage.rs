@@ -9,7 +9,7 @@ use crate::runner::{EpisodeRow, Files, Instance};
 use std::collections::BTreeMap;
 use std::time::Instant;
 use trinav_planners::SShapeConfig;
-use trinav_sim::{Level, Suite};
+use trinav_sim::{Level, Suite, SuiteSize, Termination};
 
 /// The path-step panels, or why there are none.
 #[derive(Debug, Clone)]
@@ -103,12 +103,12 @@ fn training_curves(st: &mut Stages<'_>) -> Vec<Figure> {
 fn showcase_instance(rows: &[EpisodeRow], suite: Suite, first_layout: u64) -> Instance {
     let mut count: BTreeMap<(u64, usize), usize> = BTreeMap::new();
     for r in rows {
-        if let Some((20, Level::High, layout_seed)) = r.instance.suite_cell() {
+        if let Some((SuiteSize::S20, Level::High, layout_seed)) = r.instance.suite_cell() {
             *count.entry((layout_seed, r.instance.target)).or_default() +=
-                usize::from(r.outcome == "success");
+                usize::from(r.outcome == Termination::Success);
         }
     }
     let best = count.iter().max_by(|a, b| a.1.cmp(b.1).then(b.0.cmp(a.0))).map(|(k, _)| *k);
     let (layout_seed, target) = best.unwrap_or((first_layout, 0));
-    Instance::suite(suite, 20, Level::High, layout_seed, target)
+    Instance::suite(suite, SuiteSize::S20, Level::High, layout_seed, target)
 }

@@ -27,20 +27,12 @@ pub struct Figure {
     pub svg: Option<PathBuf>,
 }
 
-fn suite_size(size: u32) -> Result<SuiteSize> {
-    match size {
-        5 => Ok(SuiteSize::S5),
-        20 => Ok(SuiteSize::S20),
-        s => anyhow::bail!("unknown suite size {s}"),
-    }
-}
-
 /// The eight cells of `suite` (layout `seed`) as PNGs: the paper's test-environment figure.
 pub fn suite_layouts(dir: &Path, suite: Suite, seed: u64) -> Result<Vec<Figure>> {
     let mut v = Vec::new();
-    for size in [5u32, 20] {
+    for size in SuiteSize::ALL {
         for level in Level::ALL {
-            let sc = suite.cell(suite_size(size)?, level, seed);
+            let sc = suite.cell(size, level, seed);
             let title = format!("{size} x {size} m, {level}");
             let files = write_world(
                 &world_of(&sc, 0.0),
@@ -228,7 +220,7 @@ pub fn method_bars(
     stem: &Path,
     title: &str,
     y_label: &str,
-    size: u32,
+    size: SuiteSize,
     cells: &[CellSummary],
     methods: &[String],
     value: &dyn Fn(&CellSummary) -> Option<(f64, Whisker)>,

@@ -36,7 +36,7 @@ use stage::Stages;
 use std::path::PathBuf;
 use std::time::Instant;
 use trinav_nav::presets::PAPER_STEPS;
-use trinav_sim::{Level, Suite};
+use trinav_sim::{Level, Suite, SuiteSize};
 
 /// What to run.
 #[derive(Debug, Clone, PartialEq)]
@@ -48,7 +48,7 @@ pub struct Plan {
     /// Also run the environment comparison on the `dense` suite, as a second table.
     pub dense_env: bool,
     /// Environment comparison: world sizes (5, 20).
-    pub env_sizes: Vec<u32>,
+    pub env_sizes: Vec<SuiteSize>,
     /// Environment comparison: levels.
     pub env_levels: Vec<Level>,
     /// Environment comparison: methods, in table order.
@@ -94,7 +94,7 @@ impl Plan {
             quick: true,
             suite: Suite::Paper,
             dense_env: true,
-            env_sizes: vec![5, 20],
+            env_sizes: SuiteSize::ALL.to_vec(),
             env_levels: Level::ALL.to_vec(),
             env_methods: ENV_METHODS.to_vec(),
             first_layout: 0,
@@ -124,12 +124,12 @@ impl Plan {
     }
 
     /// Instances of one cell.
-    pub fn cell_instances(&self, size: u32, level: Level) -> Vec<Instance> {
+    pub fn cell_instances(&self, size: SuiteSize, level: Level) -> Vec<Instance> {
         self.cell_instances_in(self.suite, size, level)
     }
 
     /// Instances of one cell of `suite`.
-    pub fn cell_instances_in(&self, suite: Suite, size: u32, level: Level) -> Vec<Instance> {
+    pub fn cell_instances_in(&self, suite: Suite, size: SuiteSize, level: Level) -> Vec<Instance> {
         instances(suite, &[size], &[level], self.first_layout, self.layouts, self.targets)
     }
 }
@@ -224,10 +224,10 @@ mod tests {
     #[test]
     fn plans() {
         let q = Plan::quick();
-        assert_eq!(q.cell_instances(20, Level::High).len(), 96);
+        assert_eq!(q.cell_instances(SuiteSize::S20, Level::High).len(), 96);
         assert_eq!(q.env_methods.len(), 8);
         let f = Plan::full();
-        assert_eq!(f.cell_instances(5, Level::None).len(), 384);
+        assert_eq!(f.cell_instances(SuiteSize::S5, Level::None).len(), 384);
         assert!(f.train.train_missing && q.train.train_missing);
         assert_eq!(q.train.steps, PAPER_STEPS);
     }
@@ -237,7 +237,7 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("trinav-repro-test-{}", std::process::id()));
         let _ = std::fs::remove_dir_all(&dir);
         let plan = Plan {
-            env_sizes: vec![5],
+            env_sizes: vec![SuiteSize::S5],
             env_levels: vec![Level::Low],
             env_methods: vec![MethodId::Goal, MethodId::Apf, MethodId::PpoStandard],
             layouts: 1,

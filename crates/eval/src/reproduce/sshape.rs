@@ -10,7 +10,7 @@ use crate::summary::{summarise, CellSummary};
 use anyhow::Result;
 use std::f64::consts::TAU;
 use trinav_planners::SShapeConfig;
-use trinav_sim::Level;
+use trinav_sim::{Level, SuiteSize};
 
 /// One execution-time S-shape setting of the paper's tables.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -80,9 +80,9 @@ impl SShapeReport {
 }
 
 /// The suite cell of both S-shape tables.
-pub fn cell() -> (u32, Level) {
+pub fn cell() -> (SuiteSize, Level) {
     match *paper::SSHAPE_SETTING {
-        Setting::Sim { size_m, level, .. } => (size_m, level),
+        Setting::Sim { size, level, .. } => (size, level),
         _ => unreachable!("the S-shape tables are measured in a suite cell"),
     }
 }

@@ -6,7 +6,7 @@ use crate::metrics::Interval;
 use crate::paper::{self, LabelledTable, MeanStd, Metrics};
 use crate::summary::{Cell, CellSummary};
 use std::fmt::Write;
-use trinav_sim::Level;
+use trinav_sim::{Level, SuiteSize};
 
 /// `12.3 ± 4.5` or `N/A`.
 pub fn pm(v: Option<(f64, f64)>, digits: usize) -> String {
@@ -52,7 +52,7 @@ fn pair(ours: String, paper: Option<String>) -> String {
 
 /// One environment-comparison block (one world size): every (level, method) cell we ran,
 /// with the paper's row beside it where the paper has one.
-pub fn env_table(size: u32, cells: &[CellSummary], method_order: &[String]) -> String {
+pub fn env_table(size: SuiteSize, cells: &[CellSummary], method_order: &[String]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -200,7 +200,7 @@ pub fn best_row_sentence(lines: &[AblationLine<'_>]) -> String {
 }
 
 /// Sentences listing the cells where the paper's success rate lies outside our interval.
-pub fn env_differences(size: u32, cells: &[CellSummary]) -> Vec<String> {
+pub fn env_differences(size: SuiteSize, cells: &[CellSummary]) -> Vec<String> {
     let mut v = Vec::new();
     for c in cells {
         let Cell::Suite { size: cs, level } = c.cell else { continue };
@@ -229,7 +229,7 @@ pub fn env_differences(size: u32, cells: &[CellSummary]) -> Vec<String> {
 }
 
 /// The paper's headline ranking claims at the high level, checked on our numbers.
-pub fn ranking_claims(size: u32, cells: &[CellSummary]) -> Vec<String> {
+pub fn ranking_claims(size: SuiteSize, cells: &[CellSummary]) -> Vec<String> {
     let get = |m: &str| cells.iter().find(|c| c.cell.is_suite(size, Level::High) && c.method == m);
     let mut v = Vec::new();
     let pairs = [
@@ -271,7 +271,7 @@ mod tests {
     use super::*;
     use crate::metrics::{wilson, Z95};
 
-    fn cell(method: &str, size: u32, level: Level, k: usize, n: usize) -> CellSummary {
+    fn cell(method: &str, size: SuiteSize, level: Level, k: usize, n: usize) -> CellSummary {
         CellSummary {
             method: method.into(),
             cell: Cell::Suite { size, level },
@@ -305,9 +305,12 @@ mod tests {
 
     #[test]
     fn env_table_beside_paper() {
-        let cells = vec![cell("ppo-standard", 20, Level::High, 8, 16), cell("apf", 20, Level::High, 4, 16)];
+        let cells = vec![
+            cell("ppo-standard", SuiteSize::S20, Level::High, 8, 16),
+            cell("apf", SuiteSize::S20, Level::High, 4, 16),
+        ];
         let order = vec!["ppo-standard".to_string(), "apf".to_string()];
-        let md = env_table(20, &cells, &order);
+        let md = env_table(SuiteSize::S20, &cells, &order);
         let lines: Vec<&str> = md.lines().collect();
         assert_eq!(lines.len(), 4, "{md}");
         assert!(lines[2].starts_with("| high | PPO-WithMap-NoSshape | 50.0 ["), "{md}");
@@ -316,7 +319,7 @@ mod tests {
         assert!(lines[3].contains("| APF |") && lines[3].contains("| – | – |"), "{md}");
         let cols = lines[0].matches('|').count();
         assert!(lines.iter().all(|l| l.matches('|').count() == cols), "{md}");
-        let d = env_differences(20, &cells);
+        let d = env_differences(SuiteSize::S20, &cells);
         assert_eq!(d.len(), 1);
         assert!(d[0].contains("ours lower"));
     }
@@ -324,7 +327,7 @@ mod tests {
     #[test]
     fn ablation_table_rows_and_missing() {
         let t = paper::ablation_table("tab:sigma_ablation").unwrap();
-        let c = cell("abl:default", 20, Level::Moderate, 15, 16);
+        let c = cell("abl:default", SuiteSize::S20, Level::Moderate, 15, 16);
         let lines: Vec<AblationLine<'_>> = t
             .rows
             .iter()
@@ -349,13 +352,17 @@ mod tests {
 
     #[test]
     fn ranking() {
-        let cells =
-            vec![cell("ppo-enhanced", 5, Level::High, 10, 16), cell("ppo-standard", 5, Level::High, 12, 16)];
-        let v = ranking_claims(5, &cells);
+        let cells = vec![
+            cell("ppo-enhanced", SuiteSize::S5, Level::High, 10, 16),
+            cell("ppo-standard", SuiteSize::S5, Level::High, 12, 16),
+        ];
+        let v = ranking_claims(SuiteSize::S5, &cells);
         assert_eq!(v.len(), 1);
         assert!(v[0].starts_with("**Not confirmed:**"), "{v:?}");
-        let cells =
-            vec![cell("ppo-enhanced", 5, Level::High, 2, 60), cell("ppo-standard", 5, Level::High, 58, 60)];
-        assert!(ranking_claims(5, &cells)[0].starts_with("**Differs:**"));
+        let cells = vec![
+            cell("ppo-enhanced", SuiteSize::S5, Level::High, 2, 60),
+            cell("ppo-standard", SuiteSize::S5, Level::High, 58, 60),
+        ];
+        assert!(ranking_claims(SuiteSize::S5, &cells)[0].starts_with("**Differs:**"));
     }
 }
