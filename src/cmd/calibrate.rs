@@ -1,11 +1,12 @@
 //! `trinav calibrate`: fits suite rules to the paper's path lengths and clearances
 //! (trinav_eval::calibrate; docs/evaluation.md).
 
+use super::progress::Reporter;
 use anyhow::{Context, Result};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use trinav_eval::calibrate::{search, Space};
 use trinav_eval::registry::Registry;
+use trinav_eval::reproduce::Progress;
 
 /// Arguments of `trinav calibrate`.
 #[derive(clap::Args)]
@@ -46,24 +47,11 @@ pub fn run(args: Args) -> Result<()> {
         .context("thread pool")?;
     let _lock = trinav_core::io::lock_dir(&args.out)?;
     for (stem, space) in &spaces {
-        let bar = ProgressBar::new(0);
-        if args.run.quiet {
-            bar.set_draw_target(ProgressDrawTarget::hidden());
-        }
-        bar.set_style(
-            ProgressStyle::with_template("{msg} {elapsed_precise} [{bar:30}] {pos}/{len} candidates")
-                .expect("valid template")
-                .progress_chars("=> "),
-        );
-        bar.set_message(stem.clone());
+        let progress = Reporter::new("candidates", args.run.quiet);
+        progress.stage(stem);
         let dir = args.out.join(stem);
-        let s = pool.install(|| {
-            search(space, &registry, &dir, &|i, n| {
-                bar.set_length(n as u64);
-                bar.set_position(i as u64);
-            })
-        })?;
-        bar.finish_and_clear();
+        let s = pool.install(|| search(space, &registry, &dir, &progress))?;
+        progress.finish();
         println!("{}", trinav_eval::calibrate::report(space, &s));
         if let Some((best, _, _)) = s.ranked.first().filter(|b| b.2.is_finite()) {
             println!("best rules ({stem}):\n{}", toml::to_string(&best.rules)?);

@@ -1,12 +1,13 @@
 //! `trinav eval`: planners x suite cells x instances, in parallel, resumable.
 
 use super::common::{Noise, RunArgs};
+use super::progress::Reporter;
 use anyhow::{Context, Result};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use trinav_eval::manifest::{self, Manifest};
 use trinav_eval::method::MethodId;
 use trinav_eval::registry::Registry;
+use trinav_eval::reproduce::Progress;
 use trinav_eval::runner::PlannerFactory;
 use trinav_eval::runner::{file_instances, instances, run_eval, EvalSpec, Files};
 use trinav_eval::summary::{summarise, to_csv, to_markdown};
@@ -179,21 +180,13 @@ pub fn run_spec(
     threads: Option<usize>,
     quiet: bool,
 ) -> Result<String> {
-    let total = (spec.methods.len() * spec.instances.len()) as u64;
-    let bar = ProgressBar::new(total);
-    if quiet {
-        bar.set_draw_target(ProgressDrawTarget::hidden());
-    }
-    bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} episodes ({eta} left)")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
+    let progress = Reporter::new("episodes", quiet);
+    progress.stage("eval");
     let episodes = out.join("episodes.csv");
     let pool =
         rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build().context("thread pool")?;
-    let rows = pool.install(|| run_eval(spec, registry, &episodes, &|| bar.inc(1)))?;
-    bar.finish_and_clear();
+    let rows = pool.install(|| run_eval(spec, registry, &episodes, &progress))?;
+    progress.finish();
     let order: Vec<String> =
         MethodId::ALL.iter().map(|m| m.to_string()).chain(spec.methods.iter().cloned()).collect();
     let cells = summarise(&rows, &order);

@@ -6,6 +6,7 @@ pub mod common;
 pub mod eval;
 pub mod fly;
 pub mod grid;
+pub mod progress;
 pub mod reproduce;
 pub mod scenario;
 pub mod simulate;

@@ -1,10 +1,9 @@
 //! `trinav reproduce`: every table of the paper beside the paper's numbers, with figures,
 //! in one report (`<out>/report.md`). See `docs/reproduce.md`.
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use super::progress::Reporter;
 use std::path::PathBuf;
-use std::sync::Mutex;
-use trinav_eval::reproduce::{self as repro, Options, Plan, Progress};
+use trinav_eval::reproduce::{self as repro, Options, Plan};
 
 /// Arguments of `trinav reproduce`.
 #[derive(clap::Args)]
@@ -52,44 +51,6 @@ pub struct Args {
     pub no_figures: bool,
 }
 
-struct Bars {
-    bar: Mutex<Option<ProgressBar>>,
-    quiet: bool,
-}
-
-impl Progress for Bars {
-    fn stage(&self, name: &str, total: u64) {
-        let bar = ProgressBar::new(total);
-        if self.quiet {
-            bar.set_draw_target(ProgressDrawTarget::hidden());
-        }
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{msg:24} {elapsed_precise} [{bar:30}] {pos}/{len} episodes ({eta} left)",
-            )
-            .expect("valid template")
-            .progress_chars("=> "),
-        );
-        bar.set_message(name.to_string());
-        *self.bar.lock().unwrap() = Some(bar);
-    }
-    fn inc(&self) {
-        if let Some(b) = self.bar.lock().unwrap().as_ref() {
-            b.inc(1);
-        }
-    }
-    fn finish(&self) {
-        if let Some(b) = self.bar.lock().unwrap().take() {
-            b.finish_and_clear();
-        }
-    }
-    fn log(&self, msg: &str) {
-        if !self.quiet {
-            eprintln!("{msg}");
-        }
-    }
-}
-
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let mut plan = if args.quick { Plan::quick() } else { Plan::full() };
@@ -122,7 +83,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         command,
         restart: args.restart,
     };
-    let progress = Bars { bar: Mutex::new(None), quiet: args.run.quiet };
+    let progress = Reporter::new("episodes", args.run.quiet);
     let o = repro::run(&opts, &progress)?;
     println!("reproduction finished in {:.0} s ({} episodes run now)", o.seconds, o.episodes_run);
     println!("report: {}", o.report.display());

@@ -23,7 +23,7 @@
 
 use crate::paper;
 use crate::reproduce::tables::paper_method;
-use crate::runner::{fly, EpisodeRow, Instance, PlannerFactory};
+use crate::runner::{fly, EpisodeProgress, EpisodeRow, Instance, PlannerFactory};
 use crate::summary::{summarise, Cell};
 use anyhow::{Context, Result};
 use rayon::prelude::*;
@@ -360,12 +360,13 @@ pub struct Search {
 
 /// Searches `space`, writing `out/candidates.jsonl` one candidate at a time (and resuming
 /// from it: a candidate already there is not flown again) and `out/report.md` at the end.
-/// `on_done(i, n)` is called after each candidate.
+/// `progress` counts candidates (one work unit each: every candidate flies the same
+/// instances).
 pub fn search(
     space: &Space,
     factory: &dyn PlannerFactory,
     out: &Path,
-    on_done: &dyn Fn(usize, usize),
+    progress: &dyn EpisodeProgress,
 ) -> Result<Search> {
     let candidates = space.candidates()?;
     let path = out.join("candidates.jsonl");
@@ -379,7 +380,9 @@ pub fn search(
         text.push('\n');
     }
     let mut flown = 0;
-    for (i, c) in candidates.iter().enumerate() {
+    let todo = candidates.iter().filter(|c| !stored.contains_key(&c.key)).count();
+    progress.begin(todo, todo as f64);
+    for c in &candidates {
         if !stored.contains_key(&c.key) {
             let (cells, infeasible) = match evaluate(space, &c.rules, factory)? {
                 Ok(cells) => (cells, None),
@@ -397,8 +400,8 @@ pub fn search(
             trinav_core::io::write_atomic(&path, text.as_bytes())?;
             stored.insert(c.key.clone(), line);
             flown += 1;
+            progress.done(1.0);
         }
-        on_done(i + 1, candidates.len());
     }
     let scored = &space.methods[0];
     let infeasible: Vec<(String, String)> =

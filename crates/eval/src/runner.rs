@@ -122,6 +122,22 @@ impl Instance {
         }
     }
 
+    /// What flying this instance costs, in comparable units for progress estimates: the
+    /// expected distance to the target (m). Suite targets lie on a ring around the field,
+    /// so half the side stands for it; a file's is the straight line from start to target.
+    pub fn expected_work(&self, files: &Files) -> f64 {
+        match &self.world {
+            World::Suite { size, .. } => size.side_m() / 2.0,
+            World::File { scenario, .. } => files
+                .get(scenario)
+                .and_then(|sc| {
+                    sc.targets.get(self.target).map(|t| (t.x - sc.start.x).hypot(t.y - sc.start.y))
+                })
+                .unwrap_or(1.0)
+                .max(0.5),
+        }
+    }
+
     /// Sort key: suite instances first (suite, size, level, layout, target), then files.
     fn order_key(&self) -> (u8, u32, usize, u64, &str, u32, usize) {
         match &self.world {
@@ -242,6 +258,25 @@ pub trait PlannerFactory: Sync {
     fn sources(&self, method: &str) -> Result<Sources>;
 }
 
+/// Progress of a run of episodes, in work units that are comparable across episodes
+/// ([`Instance::expected_work`]), so an estimate of the time left holds whatever order the
+/// episodes finish in.
+pub trait EpisodeProgress: Sync {
+    /// The run starts: `episodes` are left to fly (resumed ones are not counted), with
+    /// `work` expected work in all.
+    fn begin(&self, episodes: usize, work: f64);
+    /// One episode finished; `work` is its expected work.
+    fn done(&self, work: f64);
+}
+
+/// A closure is told of each finished episode (and nothing else).
+impl<F: Fn() + Sync> EpisodeProgress for F {
+    fn begin(&self, _: usize, _: f64) {}
+    fn done(&self, _: f64) {
+        self()
+    }
+}
+
 /// What to run.
 #[derive(Debug, Clone)]
 pub struct EvalSpec {
@@ -353,7 +388,7 @@ pub fn run_eval(
     spec: &EvalSpec,
     factory: &dyn PlannerFactory,
     episodes_csv: &Path,
-    on_done: &(dyn Fn() + Sync),
+    progress: &dyn EpisodeProgress,
 ) -> Result<Vec<EpisodeRow>> {
     let mut rows = read_rows(episodes_csv)?;
     let done: HashSet<(String, Instance)> = rows.iter().map(|r| r.key()).collect();
@@ -376,6 +411,7 @@ pub fn run_eval(
     if new_file {
         writer.lock().unwrap().write_all(EpisodeRow::header().as_bytes())?;
     }
+    progress.begin(todo.len(), todo.iter().map(|(_, inst)| inst.expected_work(&spec.files)).sum());
     let fresh: Vec<EpisodeRow> = todo
         .par_iter()
         .map(|(m, inst)| {
@@ -385,7 +421,7 @@ pub fn run_eval(
                 f.write_all(row.to_line().as_bytes())?;
                 f.flush()?;
             }
-            on_done();
+            progress.done(inst.expected_work(&spec.files));
             Ok(row)
         })
         .collect::<Result<Vec<_>>>()?;

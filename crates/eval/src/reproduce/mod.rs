@@ -28,7 +28,7 @@ pub mod tables;
 
 use crate::method::MethodId;
 use crate::registry::Registry;
-use crate::runner::{instances, Instance};
+use crate::runner::{instances, EpisodeProgress, Instance};
 use ablation::TrainPlan;
 use anyhow::{Context, Result};
 use report::{Reports, RunFacts};
@@ -152,12 +152,11 @@ pub struct Options {
     pub restart: bool,
 }
 
-/// Progress reporting (the binary draws bars; tests stay silent).
-pub trait Progress: Sync {
-    /// A stage with `total` episodes starts.
-    fn stage(&self, name: &str, total: u64);
-    /// One episode finished.
-    fn inc(&self);
+/// Progress reporting (the binary reports it; tests stay silent): each stage's episodes
+/// through [`EpisodeProgress`], between [`Progress::stage`] and [`Progress::finish`].
+pub trait Progress: EpisodeProgress {
+    /// A stage starts.
+    fn stage(&self, name: &str);
     /// The stage ended.
     fn finish(&self);
     /// A message.
@@ -167,9 +166,13 @@ pub trait Progress: Sync {
 /// No output.
 pub struct Silent;
 
+impl EpisodeProgress for Silent {
+    fn begin(&self, _: usize, _: f64) {}
+    fn done(&self, _: f64) {}
+}
+
 impl Progress for Silent {
-    fn stage(&self, _: &str, _: u64) {}
-    fn inc(&self) {}
+    fn stage(&self, _: &str) {}
     fn finish(&self) {}
     fn log(&self, _: &str) {}
 }

@@ -122,9 +122,8 @@ impl<'a> Stages<'a> {
         let before = read_rows(&csv)?.len();
         let total = spec.methods.len() * spec.instances.len();
         let t0 = Instant::now();
-        self.progress.stage(name, total as u64);
-        let progress = self.progress;
-        let rows = run_eval(&spec, &self.factory, &csv, &|| progress.inc())?;
+        self.progress.stage(name);
+        let rows = run_eval(&spec, &self.factory, &csv, self.progress)?;
         self.progress.finish();
         let after = read_rows(&csv)?.len();
         self.times.push(StageTime {
