@@ -92,6 +92,15 @@ pub fn trajectories(
     Ok((Figure { caption: cfg.title, png: files.png, svg: Some(files.svg) }, outcomes))
 }
 
+/// The planner's grid map at one step of the episode, with the path flown so far.
+struct Snapshot {
+    step: usize,
+    t: f64,
+    pose: (f64, f64, f64),
+    grid: trinav_grid::GridMap,
+    path: Vec<(f64, f64)>,
+}
+
 /// Flies the learned planner (wrapped in S-shape when `sshape` is given) on `inst` and
 /// draws `count` steps spread over the episode (preferring steps where G shows an obstacle
 /// or the target) as environment | G | g panels; G is the planner's own grid map at that step.
@@ -104,17 +113,31 @@ pub fn path_steps(
 ) -> Result<Vec<Figure>> {
     let sc = inst.scenario(&Files::new())?;
     let mut sim = Sim::new(&sc, inst.target, &SimOptions { seed: inst.sim_seed(), ..SimOptions::default() })?;
+    let mut snaps = fly_with_snapshots(&mut sim, planner, sshape)?;
+    anyhow::ensure!(!snaps.is_empty(), "the policy has no grid map (a no-map policy?)");
+    let outcome = sim.termination().map(|t| t.as_str()).unwrap_or("?");
+    let mut figs = Vec::new();
+    for k in informative_steps(&snaps, count) {
+        let snap = &mut snaps[k];
+        let t = sim.target();
+        let mut world = world_of(&sc, snap.t);
+        world.targets = vec![trinav_viz::Disc { x: t.x, y: t.y, radius: sim.target_radius() }];
+        let env = PanelEnv { world, path: snap.path.clone(), pose: snap.pose };
+        figs.push(draw_snapshot(dir, snap, env, outcome)?);
+    }
+    Ok(figs)
+}
+
+/// Flies the episode to its end, keeping the planner's grid map every fifth step.
+fn fly_with_snapshots(
+    sim: &mut Sim,
+    planner: LearnedPlanner,
+    sshape: Option<SShapeConfig>,
+) -> Result<Vec<Snapshot>> {
     let mut wrapped =
         SShape::new(sshape.unwrap_or(SShapeConfig { amplitude: 0.0, ..SShapeConfig::default() }), planner)?;
     let use_sshape = sshape.is_some();
     wrapped.reset();
-    struct Snap {
-        step: usize,
-        t: f64,
-        pose: (f64, f64, f64),
-        grid: trinav_grid::GridMap,
-        path: Vec<(f64, f64)>,
-    }
     let mut snaps = Vec::new();
     let mut path = Vec::new();
     while sim.termination().is_none() {
@@ -124,7 +147,7 @@ pub fn path_steps(
         path.push((s.x, s.y));
         if let Some(g) = wrapped.inner().observer().grid() {
             if sim.step_index() % 5 == 0 {
-                snaps.push(Snap {
+                snaps.push(Snapshot {
                     step: sim.step_index(),
                     t: sim.time(),
                     pose: (s.x, s.y, s.yaw),
@@ -135,10 +158,12 @@ pub fn path_steps(
         }
         sim.step(r)?;
     }
-    anyhow::ensure!(!snaps.is_empty(), "the policy has no grid map (a no-map policy?)");
-    let outcome = sim.termination().map(|t| t.as_str()).unwrap_or("?");
-    // Prefer steps where the map shows something (an obstacle hill or the target valley),
-    // spread evenly over the episode.
+    Ok(snaps)
+}
+
+/// `count` snapshots spread evenly over the episode, from those where the map shows
+/// something (an obstacle hill or the target valley) when there are enough of them.
+fn informative_steps(snaps: &[Snapshot], count: usize) -> Vec<usize> {
     let informative: Vec<usize> = (0..snaps.len())
         .filter(|&k| {
             let st = snaps[k].grid.stats();
@@ -146,39 +171,34 @@ pub fn path_steps(
         })
         .collect();
     let pool: Vec<usize> = if informative.len() >= count { informative } else { (0..snaps.len()).collect() };
-    let picks: Vec<usize> = if pool.len() <= count {
+    if pool.len() <= count {
         pool
     } else {
         (0..count).map(|k| pool[(k * (pool.len() - 1)) / (count - 1).max(1)]).collect()
-    };
-    let mut figs = Vec::new();
-    for &k in &picks {
-        let snap = &mut snaps[k];
-        let cfg = snap.grid.config().clone();
-        let mut g = vec![0.0f32; cfg.n * cfg.n];
-        snap.grid.full_grid(&mut g);
-        let t = sim.target();
-        let mut world = world_of(&sc, snap.t);
-        world.targets = vec![trinav_viz::Disc { x: t.x, y: t.y, radius: sim.target_radius() }];
-        let env = PanelEnv { world, path: snap.path.clone(), pose: snap.pose };
-        let st = snap.grid.stats();
-        let title = format!(
-            "step {}  t = {:.1} s  min(G) = {:.2}  max(G) = {:.2}  (episode: {outcome})",
-            snap.step, snap.t, st.min, st.max
-        );
-        let panel = GridPanel {
-            title: title.clone(),
-            n: cfg.n,
-            grid: &g,
-            m: cfg.reduce_to,
-            features: snap.grid.features(),
-            coverage_m: cfg.coverage_m,
-            env: Some(env),
-        };
-        let files = write_grid_panel(&panel, &dir.join(format!("path_step_{:04}", snap.step)))?;
-        figs.push(Figure { caption: title, png: files.png, svg: Some(files.svg) });
     }
-    Ok(figs)
+}
+
+/// One environment | G | g panel of a snapshot.
+fn draw_snapshot(dir: &Path, snap: &mut Snapshot, env: PanelEnv, outcome: &str) -> Result<Figure> {
+    let cfg = snap.grid.config().clone();
+    let mut g = vec![0.0f32; cfg.n * cfg.n];
+    snap.grid.full_grid(&mut g);
+    let st = snap.grid.stats();
+    let title = format!(
+        "step {}  t = {:.1} s  min(G) = {:.2}  max(G) = {:.2}  (episode: {outcome})",
+        snap.step, snap.t, st.min, st.max
+    );
+    let panel = GridPanel {
+        title: title.clone(),
+        n: cfg.n,
+        grid: &g,
+        m: cfg.reduce_to,
+        features: snap.grid.features(),
+        coverage_m: cfg.coverage_m,
+        env: Some(env),
+    };
+    let files = write_grid_panel(&panel, &dir.join(format!("path_step_{:04}", snap.step)))?;
+    Ok(Figure { caption: title, png: files.png, svg: Some(files.svg) })
 }
 
 /// Training curves from a `progress.csv` (value loss, policy-gradient loss, entropy, total
