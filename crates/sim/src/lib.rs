@@ -20,6 +20,8 @@ pub mod scenario;
 pub mod sensor;
 pub mod sim;
 pub mod suite;
+pub mod suite_cell;
+pub mod suite_rules;
 pub mod toml_path;
 pub mod trace;
 pub mod workspace;
