@@ -10,7 +10,7 @@
 
 use crate::kernel::{apply_row, Combine, MarkKernel};
 use crate::pose::Pose;
-use crate::types::GridStats;
+use crate::types::{Extremes, GridStats};
 use crate::Reduction;
 use crate::FLUSH;
 use alloc::vec;
@@ -412,25 +412,15 @@ impl Faithful {
     /// min(G), max(G) and the body position of the (first, row-major) max cell.
     pub fn stats(&self) -> GridStats {
         let n = self.n;
-        let mut mn = f32::INFINITY;
-        let mut mx = f32::NEG_INFINITY;
-        let mut arg = (0usize, 0usize);
+        let mut e = Extremes::new();
         for i in 0..n {
-            let row = self.row(i);
-            let (rmin, rmax) =
-                row.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(a, z), &v| (a.min(v), z.max(v)));
-            mn = mn.min(rmin);
-            if rmax > mx {
-                mx = rmax;
-                let j = row.iter().position(|&v| v == rmax).unwrap_or(0);
-                arg = (i, j);
-            }
+            e.add_row(self.row(i), i as i64, 0);
         }
         let h = n as f64 / 2.0;
         GridStats {
-            min: mn,
-            max: mx,
-            argmax_body: ((arg.0 as f64 + 0.5 - h) / self.f, (arg.1 as f64 + 0.5 - h) / self.f),
+            min: e.min,
+            max: e.max,
+            argmax_body: ((e.arg.0 as f64 + 0.5 - h) / self.f, (e.arg.1 as f64 + 0.5 - h) / self.f),
         }
     }
 

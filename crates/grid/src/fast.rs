@@ -14,7 +14,7 @@
 
 use crate::kernel::{apply_row, Combine, MarkKernel};
 use crate::pose::Pose;
-use crate::types::GridStats;
+use crate::types::{Extremes, GridStats};
 use crate::Reduction;
 use crate::FLUSH;
 use alloc::vec;
@@ -145,29 +145,13 @@ impl Fast {
     /// Ring column of world column y (any y within a few windows of the current one).
     #[inline]
     fn ring_y(&self, y: i64) -> usize {
-        let ns = self.ns as i64;
-        let mut k = y - self.wy0 + self.offy as i64;
-        while k < 0 {
-            k += ns;
-        }
-        while k >= ns {
-            k -= ns;
-        }
-        k as usize
+        wrap(y - self.wy0 + self.offy as i64, self.ns as i64)
     }
 
     /// Ring row of world row x (any x within a few windows of the current one).
     #[inline]
     fn ring_x(&self, x: i64) -> usize {
-        let ns = self.ns as i64;
-        let mut k = x - self.wx0 + self.offx as i64;
-        while k < 0 {
-            k += ns;
-        }
-        while k >= ns {
-            k -= ns;
-        }
-        k as usize
+        wrap(x - self.wx0 + self.offx as i64, self.ns as i64)
     }
 
     /// Up to two contiguous ring pieces (start, len) covering world columns lo..=hi.
@@ -352,9 +336,7 @@ impl Fast {
 
     /// min / max / argmax over the store cells inside the square.
     pub fn stats(&self) -> GridStats {
-        let mut mn = f32::INFINITY;
-        let mut mx = f32::NEG_INFINITY;
-        let mut arg = (0i64, 0i64);
+        let mut e = Extremes::new();
         let mut any = false;
         for r in 0..self.ns {
             let sp = self.spans[r];
@@ -368,15 +350,7 @@ impl Fast {
                 if len == 0 {
                     continue;
                 }
-                let row = &self.store[base + st..base + st + len];
-                let (rmin, rmax) =
-                    row.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(a, z), &v| (a.min(v), z.max(v)));
-                mn = mn.min(rmin);
-                if rmax > mx {
-                    mx = rmax;
-                    let j = row.iter().position(|&v| v == rmax).unwrap_or(0);
-                    arg = (sp.x, y + j as i64);
-                }
+                e.add_row(&self.store[base + st..base + st + len], sp.x, y);
                 y += len as i64;
             }
         }
@@ -384,8 +358,8 @@ impl Fast {
             return GridStats::default();
         }
         let sc = self.scale as f32;
-        let (wx, wy) = ((arg.0 as f64 + 0.5) / self.f, (arg.1 as f64 + 0.5) / self.f);
-        GridStats { min: mn * sc, max: mx * sc, argmax_body: self.pose.to_body(wx, wy) }
+        let (wx, wy) = ((e.arg.0 as f64 + 0.5) / self.f, (e.arg.1 as f64 + 0.5) / self.f);
+        GridStats { min: e.min * sc, max: e.max * sc, argmax_body: self.pose.to_body(wx, wy) }
     }
 
     /// G (n x n, row-major, i along body x) sampled bilinearly at every cell centre.
@@ -420,4 +394,17 @@ fn interval(a: f64, b: f64, n: f64) -> (f64, f64) {
             (q, p)
         }
     }
+}
+
+/// `k` wrapped into `0..ns`, for a `k` within a few windows of that range (cheaper than
+/// `rem_euclid` there).
+#[inline]
+fn wrap(mut k: i64, ns: i64) -> usize {
+    while k < 0 {
+        k += ns;
+    }
+    while k >= ns {
+        k -= ns;
+    }
+    k as usize
 }

@@ -36,6 +36,34 @@ pub struct GridStats {
     pub argmax_body: (f64, f64),
 }
 
+/// Running min and max over rows of G, and the cell of the first max (row-major), for
+/// [`GridStats`] in both modes.
+pub(crate) struct Extremes {
+    pub(crate) min: f32,
+    pub(crate) max: f32,
+    /// (row, column) of the first max.
+    pub(crate) arg: (i64, i64),
+}
+
+impl Extremes {
+    pub(crate) fn new() -> Self {
+        Extremes { min: f32::INFINITY, max: f32::NEG_INFINITY, arg: (0, 0) }
+    }
+
+    /// Folds in `row`, whose cells lie in row `x` from column `y0` on.
+    #[inline]
+    pub(crate) fn add_row(&mut self, row: &[f32], x: i64, y0: i64) {
+        let (rmin, rmax) =
+            row.iter().fold((f32::INFINITY, f32::NEG_INFINITY), |(a, z), &v| (a.min(v), z.max(v)));
+        self.min = self.min.min(rmin);
+        if rmax > self.max {
+            self.max = rmax;
+            let j = row.iter().position(|&v| v == rmax).unwrap_or(0);
+            self.arg = (x, y0 + j as i64);
+        }
+    }
+}
+
 impl Default for GridStats {
     fn default() -> Self {
         GridStats { min: 0.0, max: 0.0, argmax_body: (0.0, 0.0) }

@@ -8,6 +8,7 @@
 
 use crate::figure::{self, Area, Figure};
 use crate::legend::{self, LegendItem, Mark};
+use crate::world::TAB10;
 use crate::{DrawError, FigureFiles, VizError};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -73,18 +74,8 @@ impl Default for BarConfig {
     }
 }
 
-const COLORS: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-];
+/// One colour per series, in order.
+const COLORS: [RGBColor; 10] = TAB10;
 
 /// Checks the chart and the options; the error names the first offending field.
 pub fn validate(chart: &BarChart, cfg: &BarConfig) -> Result<(), VizError> {

@@ -8,7 +8,7 @@
 
 use crate::figure::{self, Area, Figure};
 use crate::legend::{self, LegendItem, Mark};
-use crate::world::{equal_aspect, World};
+use crate::world::{equal_aspect, World, TAB10};
 use crate::{DrawError, FigureFiles, VizError};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
@@ -105,17 +105,10 @@ pub fn yaw_color(yaw: f64) -> RGBColor {
     viridis((w + PI) / (2.0 * PI))
 }
 
-/// Line colours for the methods, distinct from the obstacle colours.
-const LINE_COLORS: [RGBColor; 8] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(23, 190, 207),
-    RGBColor(0, 0, 0),
-];
+/// Line colours for the methods: the series palette without its red, gray and olive, which
+/// the obstacles and the movement ranges use, and black.
+const LINE_COLORS: [RGBColor; 8] =
+    [TAB10[0], TAB10[1], TAB10[2], TAB10[4], TAB10[5], TAB10[6], TAB10[9], BLACK];
 
 const COLORBAR_W: u32 = 110;
 const MARGIN: u32 = 12;

@@ -70,6 +70,20 @@ pub(crate) const PURPLE: RGBColor = RGBColor(128, 0, 160);
 pub(crate) const GREEN: RGBColor = RGBColor(30, 160, 60);
 pub(crate) const MOVING: RGBColor = RGBColor(230, 40, 40);
 
+/// The series palette of every figure (matplotlib's `tab10`).
+pub(crate) const TAB10: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
 /// The chart every world is drawn on (metres both ways).
 pub type WorldChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
