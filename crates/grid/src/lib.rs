@@ -29,6 +29,7 @@ mod fast;
 mod grid_map;
 mod kernel;
 mod pose;
+pub mod shapes;
 mod types;
 pub mod workload;
 

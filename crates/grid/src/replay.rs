@@ -12,36 +12,11 @@
 //!
 //! [`replay`] steps a map through a parsed trace and writes G and g of the chosen steps.
 
+use crate::shapes::{Disc, Wall};
 use crate::types::BeamSample;
 use crate::{npy, GridConfig, GridError, GridMap};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
-
-/// A cylinder obstacle (world, metres).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TraceCircle {
-    /// Centre x.
-    pub x: f64,
-    /// Centre y.
-    pub y: f64,
-    /// Radius.
-    pub radius: f64,
-}
-
-/// A thick wall segment (world, metres).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct TraceWall {
-    /// First end point.
-    pub x1: f64,
-    /// First end point.
-    pub y1: f64,
-    /// Second end point.
-    pub x2: f64,
-    /// Second end point.
-    pub y2: f64,
-    /// Full thickness.
-    pub thickness: f64,
-}
 
 /// What the header gives.
 #[derive(Debug, Clone, PartialEq)]
@@ -51,11 +26,11 @@ pub struct TraceHeader {
     /// Sensor max range, metres.
     pub max_range: f64,
     /// Static cylinders.
-    pub circles: Vec<TraceCircle>,
+    pub circles: Vec<Disc>,
     /// Static walls.
-    pub walls: Vec<TraceWall>,
+    pub walls: Vec<Wall>,
     /// Target (x, y, radius), if given.
-    pub target: Option<TraceCircle>,
+    pub target: Option<Disc>,
     /// Workspace bounds (x_min, x_max, y_min, y_max), if given.
     pub workspace: Option<(f64, f64, f64, f64)>,
     /// Start position, if given.
@@ -76,7 +51,7 @@ pub struct TraceStep {
     /// Readings in beam order (`None` = no return).
     pub ranges: Vec<Option<f64>>,
     /// Moving obstacles at this step.
-    pub dynamic: Vec<TraceCircle>,
+    pub dynamic: Vec<Disc>,
 }
 
 /// A parsed trace.
@@ -115,8 +90,8 @@ fn opt_num(v: &Value, key: &str) -> Option<f64> {
     v.get(key).and_then(Value::as_f64)
 }
 
-fn circle(v: &Value, line: usize, default_radius: f64) -> Result<TraceCircle, ReplayError> {
-    Ok(TraceCircle {
+fn circle(v: &Value, line: usize, default_radius: f64) -> Result<Disc, ReplayError> {
+    Ok(Disc {
         x: num(v, "x", line)?,
         y: num(v, "y", line)?,
         radius: opt_num(v, "radius").unwrap_or(default_radius),
@@ -148,7 +123,7 @@ fn parse_header(v: &Value, line: usize) -> Result<TraceHeader, ReplayError> {
             if let (Some(x1), Some(y1), Some(x2), Some(y2)) =
                 (opt_num(o, "x1"), opt_num(o, "y1"), opt_num(o, "x2"), opt_num(o, "y2"))
             {
-                walls.push(TraceWall { x1, y1, x2, y2, thickness: opt_num(o, "thickness").unwrap_or(0.05) });
+                walls.push(Wall { x1, y1, x2, y2, thickness: opt_num(o, "thickness").unwrap_or(0.05) });
             } else if o.get("x").is_some() {
                 circles.push(circle(o, line, 0.2)?);
             }

@@ -42,18 +42,13 @@ pub fn world_of(sc: &Scenario, t: f64) -> World {
 pub fn replay_world(trace: &Trace, frame: &ReplayFrame<'_>) -> World {
     let header = &trace.header;
     let yaw0 = trace.steps.first().map_or(0.0, |s| s.yaw);
-    let disc = |c: &trinav_grid::replay::TraceCircle| Disc { x: c.x, y: c.y, radius: c.radius };
     World {
         workspace: header.workspace,
         start: Some(header.start.unwrap_or(frame.path[0])).map(|(x, y)| (x, y, yaw0)),
-        targets: header.target.iter().map(disc).collect(),
-        cylinders: header.circles.iter().map(disc).collect(),
-        walls: header
-            .walls
-            .iter()
-            .map(|w| Wall { x1: w.x1, y1: w.y1, x2: w.x2, y2: w.y2, thickness: w.thickness })
-            .collect(),
-        moving: frame.step.dynamic.iter().map(|c| MovingDisc { at: disc(c), range: Vec::new() }).collect(),
+        targets: header.target.into_iter().collect(),
+        cylinders: header.circles.clone(),
+        walls: header.walls.clone(),
+        moving: frame.step.dynamic.iter().map(|&at| MovingDisc { at, range: Vec::new() }).collect(),
     }
 }
 

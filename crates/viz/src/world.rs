@@ -12,31 +12,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::f64::consts::PI;
 
-/// A disc: a cylinder seen from above, or a target (m).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Disc {
-    /// Centre x (m).
-    pub x: f64,
-    /// Centre y (m).
-    pub y: f64,
-    /// Radius (m).
-    pub radius: f64,
-}
-
-/// A static wall: points within `thickness / 2` of the segment (m).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Wall {
-    /// First end x (m).
-    pub x1: f64,
-    /// First end y (m).
-    pub y1: f64,
-    /// Second end x (m).
-    pub x2: f64,
-    /// Second end y (m).
-    pub y2: f64,
-    /// Full thickness (m).
-    pub thickness: f64,
-}
+pub use trinav_grid::shapes::{Disc, Wall};
 
 /// A moving cylinder where it is drawn, and the polyline of its centre's movement range.
 #[derive(Debug, Clone, PartialEq)]
