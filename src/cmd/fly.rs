@@ -2,13 +2,13 @@
 //! known scenario, with the safety monitors of trinav-flight; writes a trace.
 
 use anyhow::Context;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 use trinav_flight::cf_link::CrazyflieLink;
 use trinav_flight::uri::LinkUri;
-use trinav_flight::{fly, EndReason, FlightConfig, Mission};
+use trinav_flight::{fly, EndReason, FlightConfig, FlightSummary, Mission};
 use trinav_sim::Scenario;
 
 /// Arguments of `trinav fly`.
@@ -151,16 +151,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let mut link = CrazyflieLink::connect(&uri, &args.uri, Duration::from_secs_f64(args.connect_timeout))
         .map_err(|e| anyhow::anyhow!("not taking off: {e}"))?;
     if !args.no_key_stop && !args.dry_run {
-        let s = stop.clone();
-        std::thread::spawn(move || {
-            let mut line = String::new();
-            // EOF (no terminal, e.g. under CI) is not a keypress.
-            if std::io::stdin().read_line(&mut line).is_ok_and(|n| n > 0) {
-                eprintln!("key pressed: stopping and landing");
-                s.store(true, Ordering::Relaxed);
-            }
-        });
-        eprintln!("press Enter or Ctrl-C to stop and land");
+        stop_on_enter(stop.clone());
     }
     let mission = Mission {
         scenario: &sc,
@@ -170,11 +161,30 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     };
     let s = fly(&mut link, planner.as_mut(), &mission, &cfg, &stop, &mut |l| eprintln!("{l}"))?;
     drop(link);
+    print_summary(&args, &sc, &planner.name(), &s, &trace);
+    Ok(())
+}
+
+/// Raises `flag` when Enter is pressed.
+fn stop_on_enter(flag: Arc<AtomicBool>) {
+    std::thread::spawn(move || {
+        let mut line = String::new();
+        // EOF (no terminal, e.g. under CI) is not a keypress.
+        if std::io::stdin().read_line(&mut line).is_ok_and(|n| n > 0) {
+            eprintln!("key pressed: stopping and landing");
+            flag.store(true, Ordering::Relaxed);
+        }
+    });
+    eprintln!("press Enter or Ctrl-C to stop and land");
+}
+
+/// The flight's summary line (or JSON with --json).
+fn print_summary(args: &Args, sc: &Scenario, planner: &str, s: &FlightSummary, trace: &Path) {
     let clear: Vec<f64> = s.records.iter().filter_map(|r| r.clearance_surface).collect();
     let min_clear = clear.iter().cloned().fold(None, |m: Option<f64>, c| Some(m.map_or(c, |m| m.min(c))));
     if args.json {
         let v = serde_json::json!({
-            "scenario": sc.name, "target": args.target, "planner": planner.name(), "uri": args.uri,
+            "scenario": sc.name, "target": args.target, "planner": planner, "uri": args.uri,
             "end_reason": s.end_reason, "detail": s.detail, "landed": s.landed, "steps": s.records.len(),
             "path_length_m": s.path_length(), "min_clearance_surface_m": min_clear, "link": s.stats,
             "trace": trace,
@@ -196,5 +206,4 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     if s.end_reason != EndReason::TargetReached && s.end_reason != EndReason::DryRun {
         tracing::info!("the flight did not reach the target: {}", s.end_reason);
     }
-    Ok(())
 }

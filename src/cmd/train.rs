@@ -1,5 +1,5 @@
-//! `trinav train`: train a PPO policy from a preset (Pendulum check now; navigation
-//! presets are added to `preset()`).
+//! `trinav train`: train a PPO policy from a preset (a navigation preset, or the
+//! Pendulum check of the learner).
 
 use std::path::{Path, PathBuf};
 
@@ -130,7 +130,38 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let p = preset(&args.preset, args.env_config.as_deref())?;
     // One writer per output directory (checkpoints and progress.csv would interleave).
     let _lock = trinav_core::io::lock_dir(&args.out)?;
-    let (mut trainer, env_meta) = match &args.resume {
+    let (steps, eval_freq, eval_episodes) = (p.steps, p.eval_freq, p.eval_episodes);
+    let (mut trainer, env_meta) = trainer_for(&args, p)?;
+    let default_steps = if args.paper_budget { trinav_nav::presets::PAPER_STEPS } else { steps };
+    let total = args.steps.unwrap_or(if trainer.total_timesteps() > 0 {
+        trainer.total_timesteps()
+    } else {
+        default_steps
+    });
+    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    std::fs::write(args.out.join("config.toml"), trainer.config().to_toml_string())?;
+    let opts = TrainOptions {
+        total_timesteps: total,
+        out_dir: Some(args.out.clone()),
+        eval_freq: args.eval_freq.unwrap_or(eval_freq),
+        n_eval_episodes: args.eval_episodes.unwrap_or(eval_episodes),
+        checkpoint_freq: args.checkpoint_freq,
+        progress: !args.no_progress,
+        env_meta,
+    };
+    let start = std::time::Instant::now();
+    let before = trainer.num_timesteps();
+    let summary = trainer.learn(&opts)?;
+    let csv = args.out.join("progress.csv");
+    trinav_eval::reproduce::figures::training_curves(&csv, &args.out.join("curves"), &args.preset)?;
+    println!("{}", trained_line(&trainer, &summary, total, before, start.elapsed().as_secs_f64(), &args.out));
+    Ok(())
+}
+
+/// The trainer of a new run, or of the resumed one (whose seed, config and environment
+/// the arguments cannot change), and the environment metadata its checkpoints carry.
+fn trainer_for(args: &Args, p: Preset) -> anyhow::Result<(Trainer, serde_json::Value)> {
+    Ok(match &args.resume {
         Some(dir) => {
             if args.config.is_some() {
                 anyhow::bail!("--config cannot change a resumed run (its config is in the checkpoint)");
@@ -164,29 +195,19 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             };
             (Trainer::new(cfg, p.make_env, Some(p.make_eval_env), args.seed.unwrap_or(0))?, p.env_meta)
         }
-    };
-    let default_steps = if args.paper_budget { trinav_nav::presets::PAPER_STEPS } else { p.steps };
-    let total = args.steps.unwrap_or(if trainer.total_timesteps() > 0 {
-        trainer.total_timesteps()
-    } else {
-        default_steps
-    });
-    std::fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
-    std::fs::write(args.out.join("config.toml"), trainer.config().to_toml_string())?;
-    let opts = TrainOptions {
-        total_timesteps: total,
-        out_dir: Some(args.out.clone()),
-        eval_freq: args.eval_freq.unwrap_or(p.eval_freq),
-        n_eval_episodes: args.eval_episodes.unwrap_or(p.eval_episodes),
-        checkpoint_freq: args.checkpoint_freq,
-        progress: !args.no_progress,
-        env_meta,
-    };
-    let start = std::time::Instant::now();
-    let before = trainer.num_timesteps();
-    let summary = trainer.learn(&opts)?;
-    let csv = args.out.join("progress.csv");
-    trinav_eval::reproduce::figures::training_curves(&csv, &args.out.join("curves"), &args.preset)?;
+    })
+}
+
+/// The line that reports a training: steps trained now and in all (saying when whole
+/// updates rounded the budget up), time, and the evaluations.
+fn trained_line(
+    trainer: &Trainer,
+    summary: &trinav_ppo::TrainSummary,
+    total: u64,
+    before: u64,
+    seconds: f64,
+    out: &Path,
+) -> String {
     let last_eval = summary.updates.iter().rev().find_map(|u| u.eval_mean_reward);
     let per_update = trainer.config().rollout_size();
     let rounded = if summary.total_timesteps != total {
@@ -195,14 +216,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         String::new()
     };
     let resumed = if before > 0 { format!(" after the {before} of the checkpoint") } else { String::new() };
-    println!(
+    format!(
         "trained {} steps{resumed} in {:.1} s, {} in all{rounded}; best eval {}; last eval {}; outputs in {}",
         summary.total_timesteps - before,
-        start.elapsed().as_secs_f64(),
+        seconds,
         summary.total_timesteps,
         summary.best_eval.map(|v| format!("{v:.1}")).unwrap_or_else(|| "-".into()),
         last_eval.map(|v| format!("{v:.1}")).unwrap_or_else(|| "-".into()),
-        args.out.display()
-    );
-    Ok(())
+        out.display()
+    )
 }
