@@ -146,7 +146,7 @@ fn fly_with_snapshots(
         let s = sim.state();
         path.push((s.x, s.y));
         if let Some(g) = wrapped.inner().observer().grid() {
-            if sim.step_index() % 5 == 0 {
+            if sim.step_index().is_multiple_of(5) {
                 snaps.push(Snapshot {
                     step: sim.step_index(),
                     t: sim.time(),
