@@ -249,23 +249,7 @@ impl SitlServer {
                 r.resize(crtp::MAX_PAYLOAD, 0);
                 self.reply(crtp::PORT_LINK, 1, r);
             }
-            (crtp::PORT_PLATFORM, 1) => match d.first() {
-                Some(0) => {
-                    let v = self.vehicle.config().protocol_version;
-                    self.reply(crtp::PORT_PLATFORM, 1, vec![0, v]);
-                }
-                Some(1) => {
-                    let mut r = vec![1];
-                    r.extend_from_slice(b"trinav-sitl");
-                    self.reply(crtp::PORT_PLATFORM, 1, r);
-                }
-                Some(2) => {
-                    let mut r = vec![2];
-                    r.extend_from_slice(b"CF21");
-                    self.reply(crtp::PORT_PLATFORM, 1, r);
-                }
-                _ => {}
-            },
+            (crtp::PORT_PLATFORM, 1) => self.platform(d),
             (crtp::PORT_LOG, 0) => {
                 let names: Vec<String> = LOG_VARS.iter().map(|(g, n, _)| format!("{g}.{n}")).collect();
                 let types: Vec<u8> = LOG_VARS.iter().map(|v| v.2 as u8).collect();
@@ -277,58 +261,83 @@ impl SitlServer {
                 self.toc(crtp::PORT_PARAM, d, &names, &types);
             }
             (crtp::PORT_LOG, 1) => self.log_control(d),
-            (crtp::PORT_PARAM, 1) if d.len() >= 2 => {
-                let id = u16::from_le_bytes([d[0], d[1]]) as usize;
-                let mut r = vec![d[0], d[1]];
-                match PARAMS.get(id) {
-                    Some(p) => {
-                        r.push(0);
-                        r.extend(p.2.encode(self.params[id]));
-                    }
-                    None => r.push(ENOENT),
-                }
-                self.reply(crtp::PORT_PARAM, 1, r);
-            }
-            (crtp::PORT_PARAM, 2) if d.len() >= 2 => {
-                let id = u16::from_le_bytes([d[0], d[1]]) as usize;
-                let mut r = vec![d[0], d[1]];
-                match PARAMS.get(id) {
-                    Some(p) if !p.3 => match p.2.decode(&d[2..]) {
-                        Some(v) => {
-                            self.params[id] = v;
-                            r.extend(p.2.encode(v));
-                        }
-                        None => r.push(EINVAL),
-                    },
-                    Some(_) => r.push(EACCES),
-                    None => r.push(ENOENT),
-                }
-                self.reply(crtp::PORT_PARAM, 2, r);
-            }
+            (crtp::PORT_PARAM, 1) if d.len() >= 2 => self.param_read(d),
+            (crtp::PORT_PARAM, 2) if d.len() >= 2 => self.param_write(d),
             (crtp::PORT_MEMORY, 0) if d.first() == Some(&1) => self.reply(crtp::PORT_MEMORY, 0, vec![1, 0]),
-            (crtp::PORT_SETPOINT_GENERIC, 0) => {
-                let f = |i: usize| -> Option<f64> {
-                    d.get(1 + 4 * i..5 + 4 * i)
-                        .map(|b| f32::from_le_bytes(b.try_into().expect("4 bytes")) as f64)
-                };
-                match d.first() {
-                    Some(&crtp::SETPOINT_STOP) => self.vehicle.command(VehicleCommand::Stop),
-                    Some(&t @ (crtp::SETPOINT_HOVER | crtp::SETPOINT_HOVER_LEGACY)) if d.len() == 17 => {
-                        let (vx, vy, r, z) = (
-                            f(0).unwrap_or(0.0),
-                            f(1).unwrap_or(0.0),
-                            f(2).unwrap_or(0.0),
-                            f(3).unwrap_or(0.0),
-                        );
-                        let yaw_rate_deg_s = if t == crtp::SETPOINT_HOVER_LEGACY { -r } else { r };
-                        self.stats.setpoints += 1;
-                        self.vehicle.command(VehicleCommand::Hover { vx, vy, yaw_rate_deg_s, z });
-                    }
-                    _ => {}
-                }
-            }
+            (crtp::PORT_SETPOINT_GENERIC, 0) => self.setpoint(d),
             (crtp::PORT_COMMANDER, 0) if d.len() == 14 && d[12] == 0 && d[13] == 0 => {
                 self.vehicle.command(VehicleCommand::Stop);
+            }
+            _ => {}
+        }
+    }
+
+    /// Protocol version, device type name and firmware name.
+    fn platform(&mut self, d: &[u8]) {
+        match d.first() {
+            Some(0) => {
+                let v = self.vehicle.config().protocol_version;
+                self.reply(crtp::PORT_PLATFORM, 1, vec![0, v]);
+            }
+            Some(1) => {
+                let mut r = vec![1];
+                r.extend_from_slice(b"trinav-sitl");
+                self.reply(crtp::PORT_PLATFORM, 1, r);
+            }
+            Some(2) => {
+                let mut r = vec![2];
+                r.extend_from_slice(b"CF21");
+                self.reply(crtp::PORT_PLATFORM, 1, r);
+            }
+            _ => {}
+        }
+    }
+
+    /// A parameter's value by id (at least two bytes of id in `d`).
+    fn param_read(&mut self, d: &[u8]) {
+        let id = u16::from_le_bytes([d[0], d[1]]) as usize;
+        let mut r = vec![d[0], d[1]];
+        match PARAMS.get(id) {
+            Some(p) => {
+                r.push(0);
+                r.extend(p.2.encode(self.params[id]));
+            }
+            None => r.push(ENOENT),
+        }
+        self.reply(crtp::PORT_PARAM, 1, r);
+    }
+
+    /// Sets a writable parameter by id; replies with the value kept or an error code.
+    fn param_write(&mut self, d: &[u8]) {
+        let id = u16::from_le_bytes([d[0], d[1]]) as usize;
+        let mut r = vec![d[0], d[1]];
+        match PARAMS.get(id) {
+            Some(p) if !p.3 => match p.2.decode(&d[2..]) {
+                Some(v) => {
+                    self.params[id] = v;
+                    r.extend(p.2.encode(v));
+                }
+                None => r.push(EINVAL),
+            },
+            Some(_) => r.push(EACCES),
+            None => r.push(ENOENT),
+        }
+        self.reply(crtp::PORT_PARAM, 2, r);
+    }
+
+    /// A generic setpoint: stop, or hover (the legacy hover's yaw rate is clockwise).
+    fn setpoint(&mut self, d: &[u8]) {
+        let f = |i: usize| -> Option<f64> {
+            d.get(1 + 4 * i..5 + 4 * i).map(|b| f32::from_le_bytes(b.try_into().expect("4 bytes")) as f64)
+        };
+        match d.first() {
+            Some(&crtp::SETPOINT_STOP) => self.vehicle.command(VehicleCommand::Stop),
+            Some(&t @ (crtp::SETPOINT_HOVER | crtp::SETPOINT_HOVER_LEGACY)) if d.len() == 17 => {
+                let (vx, vy, r, z) =
+                    (f(0).unwrap_or(0.0), f(1).unwrap_or(0.0), f(2).unwrap_or(0.0), f(3).unwrap_or(0.0));
+                let yaw_rate_deg_s = if t == crtp::SETPOINT_HOVER_LEGACY { -r } else { r };
+                self.stats.setpoints += 1;
+                self.vehicle.command(VehicleCommand::Hover { vx, vy, yaw_rate_deg_s, z });
             }
             _ => {}
         }
