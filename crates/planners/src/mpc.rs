@@ -218,6 +218,16 @@ struct Ocp<'a> {
 impl Ocp<'_> {
     /// Cost at `z`; with `grad` also its exact gradient (reverse pass over the rollout).
     fn eval(&self, z: &[f64], grad: Option<&mut [f64]>, steps: &mut [StepCache]) -> f64 {
+        let (cost, d_min, sum_w) = self.forward(z, steps);
+        if let Some(g) = grad {
+            self.backward(z, g, steps, d_min, sum_w);
+        }
+        cost
+    }
+
+    /// Rolls the horizon out under `z`, filling `steps`; returns the cost, and the closest
+    /// approach and soft-minimum weight sum the gradient needs.
+    fn forward(&self, z: &[f64], steps: &mut [StepCache]) -> (f64, f64, f64) {
         let cfg = self.cfg;
         let n = cfg.horizon_steps;
         let b = cfg.block_steps;
@@ -265,7 +275,20 @@ impl Ocp<'_> {
             let prev = if j == 0 { self.u_prev } else { z[j - 1] };
             cost += dt * len * cfg.w_effort * z[j] * z[j] + cfg.w_smooth * (z[j] - prev) * (z[j] - prev);
         }
-        let Some(g) = grad else { return cost };
+        (cost, d_min, sum_w)
+    }
+
+    /// The exact gradient of the cost at `z` into `g`, by a reverse pass over the rollout
+    /// [`Ocp::forward`] left in `steps`.
+    fn backward(&self, z: &[f64], g: &mut [f64], steps: &[StepCache], d_min: f64, sum_w: f64) {
+        let cfg = self.cfg;
+        let n = cfg.horizon_steps;
+        let b = cfg.block_steps;
+        let dt = self.dt;
+        let r_obs = cfg.obstacle_radius_m;
+        let r_obs2 = r_obs * r_obs;
+        let tau = cfg.approach_softness_m;
+        let nz = z.len();
 
         g.iter_mut().for_each(|v| *v = 0.0);
         let (mut lx, mut ly, mut lpsi, mut lra) = (0.0, 0.0, 0.0, 0.0);
@@ -318,7 +341,6 @@ impl Ocp<'_> {
                 g[j] -= 2.0 * cfg.w_smooth * (z[j + 1] - z[j]);
             }
         }
-        cost
     }
 }
 
@@ -421,17 +443,8 @@ impl Planner for Mpc {
     }
 
     fn plan(&mut self, input: &PlannerInput<'_>) -> f64 {
-        self.memory.update(input);
-        self.points.clear();
-        self.points.extend(self.memory.points().iter().map(|h| h.p));
+        self.prepare(input);
         let (r_min, r_max) = (input.r_min, input.r_max);
-        self.lo.iter_mut().for_each(|v| *v = r_min);
-        self.hi.iter_mut().for_each(|v| *v = r_max);
-        if self.has_prev {
-            self.shift_previous();
-        } else {
-            self.shifted.iter_mut().for_each(|v| *v = 0.0);
-        }
 
         let ocp = Ocp {
             cfg: &self.cfg,
@@ -488,6 +501,31 @@ impl Planner for Mpc {
                 self.best.copy_from_slice(&self.z);
             }
         }
+        self.commit(stats, input)
+    }
+}
+
+impl Mpc {
+    /// The obstacle points of this call (the hit memory updated with the new readings),
+    /// the command bounds, and the warm start shifted from the previous solution.
+    fn prepare(&mut self, input: &PlannerInput<'_>) {
+        self.memory.update(input);
+        self.points.clear();
+        self.points.extend(self.memory.points().iter().map(|h| h.p));
+        let (r_min, r_max) = (input.r_min, input.r_max);
+        self.lo.iter_mut().for_each(|v| *v = r_min);
+        self.hi.iter_mut().for_each(|v| *v = r_max);
+        if self.has_prev {
+            self.shift_previous();
+        } else {
+            self.shifted.iter_mut().for_each(|v| *v = 0.0);
+        }
+    }
+
+    /// The best start's first command, its sequence kept for the next warm start (when
+    /// every start failed, a turn toward the target), and the yaw-rate estimate advanced.
+    fn commit(&mut self, mut stats: MpcStats, input: &PlannerInput<'_>) -> f64 {
+        let (r_min, r_max) = (input.r_min, input.r_max);
         let cmd = if stats.cost.is_finite() {
             self.prev.copy_from_slice(&self.best);
             self.has_prev = true;

@@ -160,9 +160,39 @@ impl Oracle {
     /// command that was actually applied, so its model tracks the real vehicle.
     pub fn choose(&mut self, input: &PlannerInput<'_>) -> f64 {
         let cfg = self.cfg;
+        let dt = input.dt;
+        self.gather_shapes(input);
+        let (r_min, r_max) = (input.r_min, input.r_max);
+        let span = (r_max - r_min).max(1e-9);
+        let lag = YawLag::new(cfg.yaw_time_constant_s, dt);
+        let rate = |i: usize| r_min + span * i as f64 / (cfg.samples - 1) as f64;
+
+        // (collided, time of contact or cost) ranked lexicographically.
+        let mut best = (true, f64::NEG_INFINITY, f64::INFINITY, 0.0f64);
+        for i in 0..cfg.samples {
+            let r1 = rate(i);
+            for j in 0..cfg.samples {
+                let cand = self.rollout(input, (r1, rate(j)), lag, span);
+                let better = match (cand.0, best.0) {
+                    (false, true) => true,
+                    (true, false) => false,
+                    (false, false) => cand.2 < best.2,
+                    (true, true) => cand.1 > best.1,
+                };
+                if better {
+                    best = cand;
+                }
+            }
+        }
+        best.3.clamp(r_min, r_max)
+    }
+
+    /// The shapes at the end of every rollout step (t + (k + 1) dt), step k's from
+    /// `offsets[k]` to `offsets[k + 1]`.
+    fn gather_shapes(&mut self, input: &PlannerInput<'_>) {
+        let cfg = self.cfg;
         let n = cfg.horizon_steps;
         let dt = input.dt;
-        // Shapes at the end of every rollout step: t + (k + 1) dt.
         self.shapes.clear();
         self.offsets.clear();
         self.offsets.push(0);
@@ -186,77 +216,67 @@ impl Oracle {
             }
             self.offsets.push(self.shapes.len());
         }
-        let (r_min, r_max) = (input.r_min, input.r_max);
-        let span = (r_max - r_min).max(1e-9);
-        let lag = YawLag::new(cfg.yaw_time_constant_s, dt);
-        let safe = cfg.body_radius_m + cfg.safety_margin_m;
-        let rate = |i: usize| r_min + span * i as f64 / (cfg.samples - 1) as f64;
+    }
 
-        // (collided, time of contact or cost) ranked lexicographically.
-        let mut best = (true, f64::NEG_INFINITY, f64::INFINITY, 0.0f64);
-        for i in 0..cfg.samples {
-            let r1 = rate(i);
-            for j in 0..cfg.samples {
-                let r2 = rate(j);
-                let mut s =
-                    UnicycleState { x: input.pose.x, y: input.pose.y, yaw: input.pose.yaw, r: self.r_est };
-                let mut contact: Option<usize> = None;
-                let mut low_clear = 0.0;
-                let mut arrived = false;
-                // Closest approach to the target along the rollout: among rollouts that
-                // reach the capture disc, the one aiming nearest its centre wins, which
-                // leaves room for a vehicle whose response differs from the internal model.
-                let mut closest = f64::INFINITY;
-                for k in 0..n {
-                    if arrived {
-                        break;
-                    }
-                    s.step(if k < cfg.switch_steps { r1 } else { r2 }, input.speed, dt, lag);
-                    let p = Vec2::new(s.x, s.y);
-                    let mut clear = f64::INFINITY;
-                    for sh in &self.shapes[self.offsets[k]..self.offsets[k + 1]] {
-                        clear = clear.min(sh.surface_distance(p));
-                    }
-                    if clear < safe {
-                        contact = Some(k);
-                        break;
-                    }
-                    low_clear += dt * (cfg.clearance_cap_m - (clear - safe)).max(0.0) / cfg.clearance_cap_m;
-                    let d_target = (input.target - p).norm();
-                    closest = closest.min(d_target);
-                    if d_target < cfg.goal_radius_m {
-                        arrived = true;
-                    }
-                }
-                let cand = match contact {
-                    Some(k) => (true, k as f64, f64::INFINITY, r1),
-                    None => {
-                        let p = Vec2::new(s.x, s.y);
-                        let dist = if arrived { closest } else { (input.target - p).norm() };
-                        let bearing = if arrived {
-                            0.0
-                        } else {
-                            wrap_angle((input.target.y - s.y).atan2(input.target.x - s.x) - s.yaw)
-                        };
-                        let cost = dist
-                            + cfg.w_heading * bearing.abs() / std::f64::consts::PI
-                            + cfg.w_clearance * low_clear
-                            + cfg.w_smooth * (r1 - self.r_prev).abs() / span;
-                        (false, 0.0, cost, r1)
-                    }
-                };
-                let better = match (cand.0, best.0) {
-                    (false, true) => true,
-                    (true, false) => false,
-                    (false, false) => cand.2 < best.2,
-                    (true, true) => cand.1 > best.1,
-                };
-                if better {
-                    best = cand;
-                }
+    /// Flies the internal model under `r1` for the first `switch_steps`, then `r2`: the
+    /// candidate (collided, step of contact, cost, first command) for [`Oracle::choose`].
+    fn rollout(
+        &self,
+        input: &PlannerInput<'_>,
+        (r1, r2): (f64, f64),
+        lag: YawLag,
+        span: f64,
+    ) -> (bool, f64, f64, f64) {
+        let cfg = self.cfg;
+        let n = cfg.horizon_steps;
+        let dt = input.dt;
+        let safe = cfg.body_radius_m + cfg.safety_margin_m;
+        let mut s = UnicycleState { x: input.pose.x, y: input.pose.y, yaw: input.pose.yaw, r: self.r_est };
+        let mut contact: Option<usize> = None;
+        let mut low_clear = 0.0;
+        let mut arrived = false;
+        // Closest approach to the target along the rollout: among rollouts that
+        // reach the capture disc, the one aiming nearest its centre wins, which
+        // leaves room for a vehicle whose response differs from the internal model.
+        let mut closest = f64::INFINITY;
+        for k in 0..n {
+            if arrived {
+                break;
+            }
+            s.step(if k < cfg.switch_steps { r1 } else { r2 }, input.speed, dt, lag);
+            let p = Vec2::new(s.x, s.y);
+            let mut clear = f64::INFINITY;
+            for sh in &self.shapes[self.offsets[k]..self.offsets[k + 1]] {
+                clear = clear.min(sh.surface_distance(p));
+            }
+            if clear < safe {
+                contact = Some(k);
+                break;
+            }
+            low_clear += dt * (cfg.clearance_cap_m - (clear - safe)).max(0.0) / cfg.clearance_cap_m;
+            let d_target = (input.target - p).norm();
+            closest = closest.min(d_target);
+            if d_target < cfg.goal_radius_m {
+                arrived = true;
             }
         }
-        best.3.clamp(r_min, r_max)
+        match contact {
+            Some(k) => (true, k as f64, f64::INFINITY, r1),
+            None => {
+                let p = Vec2::new(s.x, s.y);
+                let dist = if arrived { closest } else { (input.target - p).norm() };
+                let bearing = if arrived {
+                    0.0
+                } else {
+                    wrap_angle((input.target.y - s.y).atan2(input.target.x - s.x) - s.yaw)
+                };
+                let cost = dist
+                    + cfg.w_heading * bearing.abs() / std::f64::consts::PI
+                    + cfg.w_clearance * low_clear
+                    + cfg.w_smooth * (r1 - self.r_prev).abs() / span;
+                (false, 0.0, cost, r1)
+            }
+        }
     }
 
     /// Records `cmd` (rad/s, already clipped) as the command applied for the next period
