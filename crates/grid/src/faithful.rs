@@ -252,28 +252,7 @@ impl Faithful {
             let mut j = j0;
             while j <= j1 {
                 let jf = j as f64;
-                let px = ax + jf * bx;
-                let off = floor_f64(ay + jf * sy);
-                // Rows xb, xb + 1, xb + 2 serve the chunk while px stays in [xb, xb + 2): up to
-                // the second crossing of an integer by x, and while y0 - j stays `off`.
-                let (xb, x_end) = if bx > 0.0 {
-                    let xb = floor_f64(px);
-                    (xb, (xb + 2.0 - ax) / bx)
-                } else if bx < 0.0 {
-                    let xb = floor_f64(px) - 1.0;
-                    (xb, (xb - ax) / bx)
-                } else {
-                    (floor_f64(px), f64::INFINITY)
-                };
-                let y_end = if sy < 0.0 { (off - ay) / sy } else { f64::INFINITY };
-                // The chunk holds the j' < min(x_end, y_end): e = ceil(min) - 1, in [j, j1].
-                // At its end rounding may admit one cell whose weight is off by ~1e-12.
-                let lim = x_end.min(y_end);
-                let e = if lim < (j1 + 1) as f64 {
-                    ((-floor_f64(-lim)) as i64 - 1).clamp(j as i64, j1 as i64) as usize
-                } else {
-                    j1
-                };
+                let (px, off, xb, e) = chunk(ax, ay, bx, sy, j, j1);
                 let len = e - j + 1;
                 let (xr, yc) = (xb as i64, j as i64 + off as i64);
                 // Index safety net: rows xb ..= xb + 2 and columns yc ..= yc + len must lie
@@ -291,29 +270,7 @@ impl Faithful {
                 let r2 = &cur[b0 + 2 * np..b0 + 2 * np + len + 1];
                 let fx0 = (px - xb) as f32;
                 let fy0 = (ay + jf * sy - off) as f32;
-                for (k, (((out, (&a0, &b0)), (&a1, &b1)), (&a2, &b2))) in row[j..=e]
-                    .iter_mut()
-                    .zip(r0.iter().zip(&r0[1..]))
-                    .zip(r1.iter().zip(&r1[1..]))
-                    .zip(r2.iter().zip(&r2[1..]))
-                    .enumerate()
-                {
-                    // i32 -> f32 converts in SIMD lanes; usize -> f32 does not.
-                    let kf = k as i32 as f32;
-                    let fx = fx0 + kf * bxf;
-                    let fy = fy0 + kf * syf;
-                    let t0 = a0 + fy * (b0 - a0);
-                    let t1 = a1 + fy * (b1 - a1);
-                    let t2 = a2 + fy * (b2 - a2);
-                    // Cells past the crossing interpolate between rows xb + 1 and xb + 2.
-                    let hi = fx >= 1.0;
-                    let u = if hi { t1 } else { t0 };
-                    let w = if hi { t2 } else { t1 };
-                    let f = if hi { fx - 1.0 } else { fx };
-                    let v = rho * (u + f * (w - u));
-                    // Flush what decayed below FLUSH: subnormal floats are ~100x slower.
-                    *out = if v.abs() < FLUSH { 0.0 } else { v };
-                }
+                interpolate_chunk(&mut row[j..=e], [r0, r1, r2], (fx0, fy0), (bxf, syf), rho);
                 j = e + 1;
             }
         }
@@ -323,6 +280,7 @@ impl Faithful {
     /// The per-cell form of [`Faithful::advance`]: one bilinear sample per cell, computed
     /// independently. Slower (no vectorisation); kept as the reference the chunked form is
     /// tested against.
+
     #[cfg(test)]
     pub fn advance_reference(&mut self, p0: Pose, p1: Pose) {
         let n = self.n;
@@ -433,6 +391,68 @@ impl Faithful {
 
     pub fn bytes(&self) -> usize {
         (self.cur.len() + self.next.len() + self.colsum.len()) * core::mem::size_of::<f32>()
+    }
+}
+
+/// The chunk of row cells from `j` that three grid rows serve: `(px, off, xb, e)` with the
+/// first cell's preimage x `px`, its column offset `off` (y0 - j), the first of the rows
+/// `xb` and the chunk's last cell `e` (in `j..=j1`). The rows serve it while px stays in
+/// [xb, xb + 2): up to the second crossing of an integer by x, and while y0 - j stays `off`.
+#[inline(always)]
+fn chunk(ax: f64, ay: f64, bx: f64, sy: f64, j: usize, j1: usize) -> (f64, f64, f64, usize) {
+    let jf = j as f64;
+    let px = ax + jf * bx;
+    let off = floor_f64(ay + jf * sy);
+    let (xb, x_end) = if bx > 0.0 {
+        let xb = floor_f64(px);
+        (xb, (xb + 2.0 - ax) / bx)
+    } else if bx < 0.0 {
+        let xb = floor_f64(px) - 1.0;
+        (xb, (xb - ax) / bx)
+    } else {
+        (floor_f64(px), f64::INFINITY)
+    };
+    let y_end = if sy < 0.0 { (off - ay) / sy } else { f64::INFINITY };
+    // The chunk holds the j' < min(x_end, y_end): e = ceil(min) - 1, in [j, j1].
+    // At its end rounding may admit one cell whose weight is off by ~1e-12.
+    let lim = x_end.min(y_end);
+    let e = if lim < (j1 + 1) as f64 {
+        ((-floor_f64(-lim)) as i64 - 1).clamp(j as i64, j1 as i64) as usize
+    } else {
+        j1
+    };
+    (px, off, xb, e)
+}
+
+/// One chunk of a row: each cell the bilinear sample between rows (`rows[0]`,
+/// `rows[1]`) or, past the crossing, (`rows[1]`, `rows[2]`), each row one cell longer than
+/// `out`; the fractions start at `f0` and step by `step` per cell; times `rho`, flushed.
+#[inline(always)]
+fn interpolate_chunk(out: &mut [f32], rows: [&[f32]; 3], f0: (f32, f32), step: (f32, f32), rho: f32) {
+    let [r0, r1, r2] = rows;
+    let ((fx0, fy0), (bxf, syf)) = (f0, step);
+    for (k, (((out, (&a0, &b0)), (&a1, &b1)), (&a2, &b2))) in out
+        .iter_mut()
+        .zip(r0.iter().zip(&r0[1..]))
+        .zip(r1.iter().zip(&r1[1..]))
+        .zip(r2.iter().zip(&r2[1..]))
+        .enumerate()
+    {
+        // i32 -> f32 converts in SIMD lanes; usize -> f32 does not.
+        let kf = k as i32 as f32;
+        let fx = fx0 + kf * bxf;
+        let fy = fy0 + kf * syf;
+        let t0 = a0 + fy * (b0 - a0);
+        let t1 = a1 + fy * (b1 - a1);
+        let t2 = a2 + fy * (b2 - a2);
+        // Cells past the crossing interpolate between rows xb + 1 and xb + 2.
+        let hi = fx >= 1.0;
+        let u = if hi { t1 } else { t0 };
+        let w = if hi { t2 } else { t1 };
+        let f = if hi { fx - 1.0 } else { fx };
+        let v = rho * (u + f * (w - u));
+        // Flush what decayed below FLUSH: subnormal floats are ~100x slower.
+        *out = if v.abs() < FLUSH { 0.0 } else { v };
     }
 }
 
