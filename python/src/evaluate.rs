@@ -14,6 +14,28 @@ use trinav_sim::{Scenario, Termination};
 /// Suite targets per layout used by `trinav eval` (4 of the 8 the generator places).
 const SUITE_TARGETS: usize = 4;
 
+/// Every target (or the first `targets`) of every scenario file, `repeats` times, and the
+/// files, parsed.
+fn file_instances(
+    paths: Vec<PathBuf>,
+    targets: Option<usize>,
+    repeats: u32,
+) -> PyResult<(Vec<runner::Instance>, Files)> {
+    if repeats == 0 {
+        return Err(PyValueError::new_err("repeats must be >= 1"));
+    }
+    let mut files = Files::new();
+    for p in paths {
+        let sc = Scenario::load(&p).map_err(|e| crate::chain_err(anyhow::Error::from(e)))?;
+        files.insert(p.display().to_string(), sc);
+    }
+    if files.is_empty() {
+        return Err(PyValueError::new_err("scenarios: give at least one file"));
+    }
+    Ok((runner::file_instances(&files, targets, repeats).map_err(crate::chain_err)?, files))
+}
+
+/// One episode row as the dict `evaluate` returns.
 fn row_dict<'py>(py: Python<'py>, r: &EpisodeRow) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("method", &r.method)?;
@@ -100,20 +122,7 @@ pub fn evaluate<'py>(
     // Build each method once on a world of the evaluation, so a bad name or a missing
     // policy fails here with its reason instead of inside the parallel run.
     let (instances, files) = match scenarios {
-        Some(paths) => {
-            if repeats == 0 {
-                return Err(PyValueError::new_err("repeats must be >= 1"));
-            }
-            let mut files = Files::new();
-            for p in paths {
-                let sc = Scenario::load(&p).map_err(|e| crate::chain_err(anyhow::Error::from(e)))?;
-                files.insert(p.display().to_string(), sc);
-            }
-            if files.is_empty() {
-                return Err(PyValueError::new_err("scenarios: give at least one file"));
-            }
-            (runner::file_instances(&files, targets, repeats).map_err(crate::chain_err)?, files)
-        }
+        Some(paths) => file_instances(paths, targets, repeats)?,
         None => {
             let levels = levels.iter().map(|l| level(l)).collect::<PyResult<Vec<_>>>()?;
             let sizes = sizes.iter().map(|s| crate::config::suite_size(*s)).collect::<PyResult<Vec<_>>>()?;

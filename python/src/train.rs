@@ -79,38 +79,12 @@ pub fn train<'py>(
     let ppo_over = ppo_overrides.map(|o| crate::json::from_py(o, "ppo_overrides")).transpose()?;
     let (p, env) = env_config(preset, suite, env_over.as_ref())?;
     let ppo = ppo_config(&p, ppo_over.as_ref())?;
-    if let Some(c) = &callback {
-        if !c.bind(py).is_callable() {
-            return Err(PyValueError::new_err("callback must be callable (metrics dict -> bool or None)"));
-        }
-    }
+    check_callback(py, callback.as_ref())?;
     let meta = env_meta(&env, Some(p.name)).map_err(crate::value_err)?;
     let train_err =
         |e: trinav_ppo::PpoError| PyRuntimeError::new_err(format!("training: {:#}", anyhow::Error::from(e)));
     let mut trainer = match &resume {
-        Some(dir) => {
-            let (t, stored) = py.detach(|| {
-                crate::guard("train (resume)", || {
-                    Trainer::resume(dir, factory(&env), Some(factory(&env)))
-                        .map_err(|e| PyValueError::new_err(format!("resuming from {}: {e}", dir.display())))
-                })
-            })?;
-            let stored = EnvMeta::from_json(&stored).map_err(crate::value_err)?;
-            if stored != meta {
-                return Err(PyValueError::new_err(format!(
-                    "checkpoint {} was trained for another environment (preset {:?}, or other env_overrides); \
-                     refusing to resume",
-                    dir.display(),
-                    stored.preset
-                )));
-            }
-            if ppo_over.is_some() && *t.config() != ppo {
-                return Err(PyValueError::new_err(
-                    "ppo_overrides differ from the checkpoint's PPO settings; a resumed run keeps its settings",
-                ));
-            }
-            t
-        }
+        Some(dir) => resume_trainer(py, dir, &env, &meta, ppo_over.is_some().then_some(&ppo))?,
         None => crate::guard("train", || {
             trinav_nav::train::trainer(&env, &ppo, seed).map_err(|e| PyValueError::new_err(e.to_string()))
         })?,
@@ -163,6 +137,58 @@ pub fn train<'py>(
     if let Some(e) = cb_err {
         return Err(e);
     }
+    summary_dict(py, &summary, out)
+}
+
+/// A callback, when given, must be callable.
+fn check_callback(py: Python<'_>, callback: Option<&Py<PyAny>>) -> PyResult<()> {
+    match callback {
+        Some(c) if !c.bind(py).is_callable() => {
+            Err(PyValueError::new_err("callback must be callable (metrics dict -> bool or None)"))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// The trainer of the checkpoint in `dir`, refused when it was trained for another
+/// environment or when `ppo` (the PPO settings asked for, if any) differ from its own.
+fn resume_trainer(
+    py: Python<'_>,
+    dir: &std::path::Path,
+    env: &trinav_nav::NavEnvConfig,
+    meta: &EnvMeta,
+    ppo: Option<&trinav_ppo::PpoConfig>,
+) -> PyResult<Trainer> {
+    let (t, stored) = py.detach(|| {
+        crate::guard("train (resume)", || {
+            Trainer::resume(dir, factory(env), Some(factory(env)))
+                .map_err(|e| PyValueError::new_err(format!("resuming from {}: {e}", dir.display())))
+        })
+    })?;
+    let stored = EnvMeta::from_json(&stored).map_err(crate::value_err)?;
+    if stored != *meta {
+        return Err(PyValueError::new_err(format!(
+            "checkpoint {} was trained for another environment (preset {:?}, or other env_overrides); \
+             refusing to resume",
+            dir.display(),
+            stored.preset
+        )));
+    }
+    if ppo.is_some_and(|p| t.config() != p) {
+        return Err(PyValueError::new_err(
+            "ppo_overrides differ from the checkpoint's PPO settings; a resumed run keeps its settings",
+        ));
+    }
+    Ok(t)
+}
+
+/// What `train` returns: the step count, the best evaluation, one dict per update, the
+/// output directory.
+fn summary_dict<'py>(
+    py: Python<'py>,
+    summary: &trinav_ppo::TrainSummary,
+    out: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("total_timesteps", summary.total_timesteps)?;
     d.set_item("best_eval", summary.best_eval)?;

@@ -82,6 +82,19 @@ impl VecEnvCore {
         })
     }
 
+    /// Every action must be finite; the error names the environment and the bounds.
+    fn check_finite(&self, act: &[f32]) -> PyResult<()> {
+        let Some(i) = act.iter().position(|a| !a.is_finite()) else { return Ok(()) };
+        let a = self.low.len();
+        Err(PyValueError::new_err(format!(
+            "actions must be finite: env {} has {} (yaw rate, allowed [{}, {}] rad/s)",
+            i / a,
+            act[i],
+            self.low[i % a],
+            self.high[i % a]
+        )))
+    }
+
     fn closed_err() -> PyErr {
         PyRuntimeError::new_err("this environment is closed; make a new one")
     }
@@ -250,20 +263,17 @@ impl VecEnvCore {
         check_shape("actions", actions.as_array().shape(), n, self.low.len())?;
         check_shape("obs", obs.as_array().shape(), n, self.obs_dim)?;
         check_shape("terminal_obs", terminal_obs.as_array().shape(), n, self.obs_dim)?;
-        for (name, len) in [
-            ("rewards", rewards.as_array().len()),
-            ("terminated", terminated.as_array().len()),
-            ("truncated", truncated.as_array().len()),
-            ("success", success.as_array().len()),
-            ("ep_return", ep_return.as_array().len()),
-            ("ep_len", ep_len.as_array().len()),
-        ] {
-            if len != n {
-                return Err(PyValueError::new_err(format!(
-                    "{name} must have length num_envs = {n}, got {len}"
-                )));
-            }
-        }
+        check_lengths(
+            n,
+            [
+                ("rewards", rewards.as_array().len()),
+                ("terminated", terminated.as_array().len()),
+                ("truncated", truncated.as_array().len()),
+                ("success", success.as_array().len()),
+                ("ep_return", ep_return.as_array().len()),
+                ("ep_len", ep_len.as_array().len()),
+            ],
+        )?;
         let contiguous = |_| PyValueError::new_err("every array passed to step must be C-contiguous");
         // A Fortran-ordered 2-D array is contiguous too, but its rows are not environments.
         if !(actions.as_array().is_standard_layout()
@@ -273,16 +283,7 @@ impl VecEnvCore {
             return Err(PyValueError::new_err("every array passed to step must be C-contiguous"));
         }
         let act = actions.as_slice().map_err(contiguous)?;
-        if let Some(i) = act.iter().position(|a| !a.is_finite()) {
-            let a = self.low.len();
-            return Err(PyValueError::new_err(format!(
-                "actions must be finite: env {} has {} (yaw rate, allowed [{}, {}] rad/s)",
-                i / a,
-                act[i],
-                self.low[i % a],
-                self.high[i % a]
-            )));
-        }
+        self.check_finite(act)?;
         let obs = obs.as_slice_mut().map_err(contiguous)?;
         let term_obs = terminal_obs.as_slice_mut().map_err(contiguous)?;
         let rew = rewards.as_slice_mut().map_err(contiguous)?;
@@ -330,6 +331,16 @@ impl VecEnvCore {
             *g = None;
         }
     }
+}
+
+/// Every named per-environment array must have one entry per environment.
+fn check_lengths<const K: usize>(n: usize, arrays: [(&str, usize); K]) -> PyResult<()> {
+    for (name, len) in arrays {
+        if len != n {
+            return Err(PyValueError::new_err(format!("{name} must have length num_envs = {n}, got {len}")));
+        }
+    }
+    Ok(())
 }
 
 fn check_shape(name: &str, shape: &[usize], rows: usize, cols: usize) -> PyResult<()> {
