@@ -3,6 +3,7 @@
 #![warn(missing_docs)]
 
 pub mod calibrate;
+pub mod episode_row;
 pub mod manifest;
 pub mod method;
 pub mod metrics;
