@@ -280,7 +280,6 @@ impl Faithful {
     /// The per-cell form of [`Faithful::advance`]: one bilinear sample per cell, computed
     /// independently. Slower (no vectorisation); kept as the reference the chunked form is
     /// tested against.
-
     #[cfg(test)]
     pub fn advance_reference(&mut self, p0: Pose, p1: Pose) {
         let n = self.n;
