@@ -2,9 +2,11 @@
 
 pub mod bench;
 pub mod calibrate;
+pub mod common;
 pub mod eval;
 pub mod fly;
 pub mod grid;
+pub mod progress;
 pub mod reproduce;
 pub mod scenario;
 pub mod simulate;

@@ -1,11 +1,9 @@
 //! `trinav reproduce`: every table of the paper beside the paper's numbers, with figures,
 //! in one report (`<out>/report.md`). See `docs/reproduce.md`.
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use super::progress::Reporter;
 use std::path::PathBuf;
-use std::sync::Mutex;
-use trinav_eval::registry::default_policies_dir;
-use trinav_eval::reproduce::{self as repro, Options, Plan, Progress};
+use trinav_eval::reproduce::{self as repro, Options, Plan};
 
 /// Arguments of `trinav reproduce`.
 #[derive(clap::Args)]
@@ -18,12 +16,9 @@ pub struct Args {
     /// interrupted run resumes from it.
     #[arg(long, default_value = "out/reproduce")]
     pub out: PathBuf,
-    /// Directory of the shipped policies (default: ./policies or $TRINAV_POLICIES).
-    #[arg(long)]
-    pub policies: Option<PathBuf>,
-    /// Worker threads (default: all cores). Results do not depend on it.
-    #[arg(long)]
-    pub threads: Option<usize>,
+    /// Policies, threads, progress.
+    #[command(flatten)]
+    pub run: super::common::RunArgs,
     /// Layout seeds per cell (default: 24 quick, 96 full).
     #[arg(long)]
     pub layouts: Option<u64>,
@@ -54,47 +49,6 @@ pub struct Args {
     /// Skip the figures.
     #[arg(long)]
     pub no_figures: bool,
-    /// Hide progress bars.
-    #[arg(long)]
-    pub quiet: bool,
-}
-
-struct Bars {
-    bar: Mutex<Option<ProgressBar>>,
-    quiet: bool,
-}
-
-impl Progress for Bars {
-    fn stage(&self, name: &str, total: u64) {
-        let bar = ProgressBar::new(total);
-        if self.quiet {
-            bar.set_draw_target(ProgressDrawTarget::hidden());
-        }
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{msg:24} {elapsed_precise} [{bar:30}] {pos}/{len} episodes ({eta} left)",
-            )
-            .expect("valid template")
-            .progress_chars("=> "),
-        );
-        bar.set_message(name.to_string());
-        *self.bar.lock().unwrap() = Some(bar);
-    }
-    fn inc(&self) {
-        if let Some(b) = self.bar.lock().unwrap().as_ref() {
-            b.inc(1);
-        }
-    }
-    fn finish(&self) {
-        if let Some(b) = self.bar.lock().unwrap().take() {
-            b.finish_and_clear();
-        }
-    }
-    fn log(&self, msg: &str) {
-        if !self.quiet {
-            eprintln!("{msg}");
-        }
-    }
 }
 
 /// Runs the subcommand.
@@ -123,13 +77,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let _lock = trinav_core::io::lock_dir(&args.out)?;
     let opts = Options {
         out: args.out.clone(),
-        policies: args.policies.clone().unwrap_or_else(default_policies_dir),
-        threads: args.threads,
+        policies: args.run.policies_dir(),
+        threads: args.run.threads,
         plan,
         command,
         restart: args.restart,
     };
-    let progress = Bars { bar: Mutex::new(None), quiet: args.quiet };
+    let progress = Reporter::new("episodes", args.run.quiet);
     let o = repro::run(&opts, &progress)?;
     println!("reproduction finished in {:.0} s ({} episodes run now)", o.seconds, o.episodes_run);
     println!("report: {}", o.report.display());

@@ -12,31 +12,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::f64::consts::PI;
 
-/// A disc: a cylinder seen from above, or a target (m).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Disc {
-    /// Centre x (m).
-    pub x: f64,
-    /// Centre y (m).
-    pub y: f64,
-    /// Radius (m).
-    pub radius: f64,
-}
-
-/// A static wall: points within `thickness / 2` of the segment (m).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Wall {
-    /// First end x (m).
-    pub x1: f64,
-    /// First end y (m).
-    pub y1: f64,
-    /// Second end x (m).
-    pub x2: f64,
-    /// Second end y (m).
-    pub y2: f64,
-    /// Full thickness (m).
-    pub thickness: f64,
-}
+pub use trinav_grid::shapes::{Disc, Wall};
 
 /// A moving cylinder where it is drawn, and the polyline of its centre's movement range.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,6 +45,20 @@ pub(crate) const ORANGE: RGBColor = RGBColor(255, 140, 0);
 pub(crate) const PURPLE: RGBColor = RGBColor(128, 0, 160);
 pub(crate) const GREEN: RGBColor = RGBColor(30, 160, 60);
 pub(crate) const MOVING: RGBColor = RGBColor(230, 40, 40);
+
+/// The series palette of every figure (matplotlib's `tab10`).
+pub(crate) const TAB10: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
 
 /// The chart every world is drawn on (metres both ways).
 pub type WorldChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;

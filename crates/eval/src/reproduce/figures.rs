@@ -27,20 +27,12 @@ pub struct Figure {
     pub svg: Option<PathBuf>,
 }
 
-fn suite_size(size: u32) -> Result<SuiteSize> {
-    match size {
-        5 => Ok(SuiteSize::S5),
-        20 => Ok(SuiteSize::S20),
-        s => anyhow::bail!("unknown suite size {s}"),
-    }
-}
-
 /// The eight cells of `suite` (layout `seed`) as PNGs: the paper's test-environment figure.
 pub fn suite_layouts(dir: &Path, suite: Suite, seed: u64) -> Result<Vec<Figure>> {
     let mut v = Vec::new();
-    for size in [5u32, 20] {
+    for size in SuiteSize::ALL {
         for level in Level::ALL {
-            let sc = suite.cell(suite_size(size)?, level, seed);
+            let sc = suite.cell(size, level, seed);
             let title = format!("{size} x {size} m, {level}");
             let files = write_world(
                 &world_of(&sc, 0.0),
@@ -100,6 +92,15 @@ pub fn trajectories(
     Ok((Figure { caption: cfg.title, png: files.png, svg: Some(files.svg) }, outcomes))
 }
 
+/// The planner's grid map at one step of the episode, with the path flown so far.
+struct Snapshot {
+    step: usize,
+    t: f64,
+    pose: (f64, f64, f64),
+    grid: trinav_grid::GridMap,
+    path: Vec<(f64, f64)>,
+}
+
 /// Flies the learned planner (wrapped in S-shape when `sshape` is given) on `inst` and
 /// draws `count` steps spread over the episode (preferring steps where G shows an obstacle
 /// or the target) as environment | G | g panels; G is the planner's own grid map at that step.
@@ -112,17 +113,31 @@ pub fn path_steps(
 ) -> Result<Vec<Figure>> {
     let sc = inst.scenario(&Files::new())?;
     let mut sim = Sim::new(&sc, inst.target, &SimOptions { seed: inst.sim_seed(), ..SimOptions::default() })?;
+    let mut snaps = fly_with_snapshots(&mut sim, planner, sshape)?;
+    anyhow::ensure!(!snaps.is_empty(), "the policy has no grid map (a no-map policy?)");
+    let outcome = sim.termination().map(|t| t.as_str()).unwrap_or("?");
+    let mut figs = Vec::new();
+    for k in informative_steps(&snaps, count) {
+        let snap = &mut snaps[k];
+        let t = sim.target();
+        let mut world = world_of(&sc, snap.t);
+        world.targets = vec![trinav_viz::Disc { x: t.x, y: t.y, radius: sim.target_radius() }];
+        let env = PanelEnv { world, path: snap.path.clone(), pose: snap.pose };
+        figs.push(draw_snapshot(dir, snap, env, outcome)?);
+    }
+    Ok(figs)
+}
+
+/// Flies the episode to its end, keeping the planner's grid map every fifth step.
+fn fly_with_snapshots(
+    sim: &mut Sim,
+    planner: LearnedPlanner,
+    sshape: Option<SShapeConfig>,
+) -> Result<Vec<Snapshot>> {
     let mut wrapped =
         SShape::new(sshape.unwrap_or(SShapeConfig { amplitude: 0.0, ..SShapeConfig::default() }), planner)?;
     let use_sshape = sshape.is_some();
     wrapped.reset();
-    struct Snap {
-        step: usize,
-        t: f64,
-        pose: (f64, f64, f64),
-        grid: trinav_grid::GridMap,
-        path: Vec<(f64, f64)>,
-    }
     let mut snaps = Vec::new();
     let mut path = Vec::new();
     while sim.termination().is_none() {
@@ -131,8 +146,8 @@ pub fn path_steps(
         let s = sim.state();
         path.push((s.x, s.y));
         if let Some(g) = wrapped.inner().observer().grid() {
-            if sim.step_index() % 5 == 0 {
-                snaps.push(Snap {
+            if sim.step_index().is_multiple_of(5) {
+                snaps.push(Snapshot {
                     step: sim.step_index(),
                     t: sim.time(),
                     pose: (s.x, s.y, s.yaw),
@@ -143,10 +158,12 @@ pub fn path_steps(
         }
         sim.step(r)?;
     }
-    anyhow::ensure!(!snaps.is_empty(), "the policy has no grid map (a no-map policy?)");
-    let outcome = sim.termination().map(|t| t.as_str()).unwrap_or("?");
-    // Prefer steps where the map shows something (an obstacle hill or the target valley),
-    // spread evenly over the episode.
+    Ok(snaps)
+}
+
+/// `count` snapshots spread evenly over the episode, from those where the map shows
+/// something (an obstacle hill or the target valley) when there are enough of them.
+fn informative_steps(snaps: &[Snapshot], count: usize) -> Vec<usize> {
     let informative: Vec<usize> = (0..snaps.len())
         .filter(|&k| {
             let st = snaps[k].grid.stats();
@@ -154,39 +171,34 @@ pub fn path_steps(
         })
         .collect();
     let pool: Vec<usize> = if informative.len() >= count { informative } else { (0..snaps.len()).collect() };
-    let picks: Vec<usize> = if pool.len() <= count {
+    if pool.len() <= count {
         pool
     } else {
         (0..count).map(|k| pool[(k * (pool.len() - 1)) / (count - 1).max(1)]).collect()
-    };
-    let mut figs = Vec::new();
-    for &k in &picks {
-        let snap = &mut snaps[k];
-        let cfg = snap.grid.config().clone();
-        let mut g = vec![0.0f32; cfg.n * cfg.n];
-        snap.grid.full_grid(&mut g);
-        let t = sim.target();
-        let mut world = world_of(&sc, snap.t);
-        world.targets = vec![trinav_viz::Disc { x: t.x, y: t.y, radius: sim.target_radius() }];
-        let env = PanelEnv { world, path: snap.path.clone(), pose: snap.pose };
-        let st = snap.grid.stats();
-        let title = format!(
-            "step {}  t = {:.1} s  min(G) = {:.2}  max(G) = {:.2}  (episode: {outcome})",
-            snap.step, snap.t, st.min, st.max
-        );
-        let panel = GridPanel {
-            title: title.clone(),
-            n: cfg.n,
-            grid: &g,
-            m: cfg.reduce_to,
-            features: snap.grid.features(),
-            coverage_m: cfg.coverage_m,
-            env: Some(env),
-        };
-        let files = write_grid_panel(&panel, &dir.join(format!("path_step_{:04}", snap.step)))?;
-        figs.push(Figure { caption: title, png: files.png, svg: Some(files.svg) });
     }
-    Ok(figs)
+}
+
+/// One environment | G | g panel of a snapshot.
+fn draw_snapshot(dir: &Path, snap: &mut Snapshot, env: PanelEnv, outcome: &str) -> Result<Figure> {
+    let cfg = snap.grid.config().clone();
+    let mut g = vec![0.0f32; cfg.n * cfg.n];
+    snap.grid.full_grid(&mut g);
+    let st = snap.grid.stats();
+    let title = format!(
+        "step {}  t = {:.1} s  min(G) = {:.2}  max(G) = {:.2}  (episode: {outcome})",
+        snap.step, snap.t, st.min, st.max
+    );
+    let panel = GridPanel {
+        title: title.clone(),
+        n: cfg.n,
+        grid: &g,
+        m: cfg.reduce_to,
+        features: snap.grid.features(),
+        coverage_m: cfg.coverage_m,
+        env: Some(env),
+    };
+    let files = write_grid_panel(&panel, &dir.join(format!("path_step_{:04}", snap.step)))?;
+    Ok(Figure { caption: title, png: files.png, svg: Some(files.svg) })
 }
 
 /// Training curves from a `progress.csv` (value loss, policy-gradient loss, entropy, total
@@ -228,7 +240,7 @@ pub fn method_bars(
     stem: &Path,
     title: &str,
     y_label: &str,
-    size: u32,
+    size: SuiteSize,
     cells: &[CellSummary],
     methods: &[String],
     value: &dyn Fn(&CellSummary) -> Option<(f64, Whisker)>,
