@@ -83,23 +83,30 @@ impl NavEnv {
 pub fn sample_world(dist: &WorldDistribution, rng: &mut ChaCha8Rng) -> (Scenario, usize) {
     let scenario = match dist {
         WorldDistribution::PaperTraining => trinav_sim::training_world(rng.random()),
-        WorldDistribution::Suite { suite, cells } => {
-            let (size, level) = cells[rng.random_range(0..cells.len())];
-            let layout = TRAIN_LAYOUT_OFFSET + rng.random_range(0..u32::MAX as u64);
-            suite.cell(size, level, layout)
-        }
-        WorldDistribution::Lab => {
-            trinav_sim::lab_world(TRAIN_LAYOUT_OFFSET + rng.random_range(0..u32::MAX as u64))
-        }
+        WorldDistribution::Suite { suite, cells } => training_cell(*suite, cells, rng),
+        WorldDistribution::Lab => trinav_sim::lab_world(training_layout(rng)),
         WorldDistribution::Mix { suites, cells } => {
             let suite = suites[rng.random_range(0..suites.len())];
-            let (size, level) = cells[rng.random_range(0..cells.len())];
-            let layout = TRAIN_LAYOUT_OFFSET + rng.random_range(0..u32::MAX as u64);
-            suite.cell(size, level, layout)
+            training_cell(suite, cells, rng)
         }
     };
     let target = rng.random_range(0..scenario.targets.len());
     (scenario, target)
+}
+
+/// One of `cells` of `suite`, uniformly, with a training layout.
+fn training_cell(
+    suite: trinav_sim::Suite,
+    cells: &[(trinav_sim::SuiteSize, trinav_sim::Level)],
+    rng: &mut ChaCha8Rng,
+) -> Scenario {
+    let (size, level) = cells[rng.random_range(0..cells.len())];
+    suite.cell(size, level, training_layout(rng))
+}
+
+/// A training layout seed: offset by 2^32, so no evaluation layout is ever trained on.
+fn training_layout(rng: &mut ChaCha8Rng) -> u64 {
+    TRAIN_LAYOUT_OFFSET + rng.random_range(0..u32::MAX as u64)
 }
 
 /// Applies domain randomisation (and the blocker curriculum, which needs the episode's
