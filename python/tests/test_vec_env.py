@@ -210,6 +210,18 @@ def test_sb3_seed_then_reset_is_reproducible_and_helpers_answer_per_env():
     v.close()
 
 
+def test_sb3_takes_the_gymnasium_envs_arguments_and_names_a_wrong_one():
+    v = SB3VecNavEnv(2, preset="paper-standard", suite="dense", seed=2, parallel="never")
+    assert v.num_envs == 2 and v.observation_space.shape == (68,)
+    v.close()
+    with pytest.raises(TypeError, match="sed"):
+        SB3VecNavEnv(2, sed=1)
+    with pytest.raises(TypeError, match="copy"):
+        SB3VecNavEnv(2, copy=False)
+    with pytest.raises(ValueError, match="parallel"):
+        SB3VecNavEnv(2, parallel="sometimes")
+
+
 def test_sb3_and_gymnasium_views_see_the_same_environments():
     acts = np.random.default_rng(3).uniform(-1, 1, (50, 4, 1)).astype(np.float32)
     g = trinav.VecNavEnv(4, seed=8)

@@ -8,6 +8,7 @@ its rollouts with, so the observations, rewards and episode ends are the trainin
 
 from __future__ import annotations
 
+import inspect
 from typing import Any, Optional
 
 import numpy as np
@@ -253,3 +254,13 @@ class VecNavEnv(VectorEnv):
 
     def close_extras(self, **kwargs: Any) -> None:
         self._core.close()
+
+
+def _vec_env_args(num_envs: int, **kwargs: Any) -> dict[str, Any]:
+    """``VecNavEnv``'s arguments, checked against its signature and completed with its
+    defaults, so that ``SB3VecNavEnv`` takes exactly the same ones (but ``copy``)."""
+    if "copy" in kwargs:
+        raise TypeError("SB3VecNavEnv takes no 'copy' argument: SB3 keeps the arrays it is given")
+    bound = inspect.signature(VecNavEnv.__init__).bind(None, num_envs, **kwargs)
+    bound.apply_defaults()
+    return dict(bound.arguments)

@@ -20,7 +20,7 @@ from typing import Any, Iterable, Optional, Sequence
 import numpy as np
 
 from . import _native
-from .env import _Buffers, _spaces, check_actions
+from .env import _Buffers, _spaces, _vec_env_args, check_actions
 
 try:  # stable-baselines3 imports torch; only use it when it is there
     from stable_baselines3.common.vec_env import VecEnv as _Base  # type: ignore
@@ -36,20 +36,17 @@ __all__ = ["SB3VecNavEnv", "HAVE_SB3", "export_sb3_policy"]
 class SB3VecNavEnv(_Base):  # type: ignore[misc, valid-type]
     """N navigation environments stepped in Rust, with SB3's ``VecEnv`` protocol.
 
-    Args: as ``trinav.VecNavEnv``. ``seed(s)`` sets the seed of the next ``reset()``
-    (env i then uses ChaCha8 stream i + 1 of ``s``).
+    Args: as ``trinav.VecNavEnv`` (``num_envs``, then by keyword ``preset``, ``suite``,
+    ``seed``, ``env_overrides``, ``parallel``; not ``copy``). ``seed(s)`` sets the seed of
+    the next ``reset()`` (env i then uses ChaCha8 stream i + 1 of ``s``).
     """
 
-    def __init__(
-        self,
-        num_envs: int = 8,
-        preset: str = "paper-nomap",
-        suite: str = "paper",
-        seed: Optional[int] = None,
-        env_overrides: Optional[dict] = None,
-        parallel: str = "auto",
-    ) -> None:
-        self._core = _native.VecEnvCore(preset, suite, num_envs, seed or 0, env_overrides, parallel)
+    def __init__(self, num_envs: int = 8, **kwargs: Any) -> None:
+        a = _vec_env_args(num_envs, **kwargs)
+        seed = a["seed"]
+        self._core = _native.VecEnvCore(
+            a["preset"], a["suite"], num_envs, seed or 0, a["env_overrides"], a["parallel"]
+        )
         obs_space, act_space = _spaces(self._core)
         self.render_mode = None  # read by SB3's VecEnv.__init__
         if HAVE_SB3:

@@ -60,7 +60,7 @@ fn check(suite: Suite, size: SuiteSize, level: Level, seed: u64) {
             assert!(sc.workspace.width() == r.side_m);
             for o in &sc.obstacles[4..] {
                 let d = trinav_core::Shape::Segment(o.swept()).surface_distance(start);
-                assert!(d >= r.start_clearance_m, "{what}: a wall {d:.2} m from the start");
+                assert!(d >= r.clearances.start_m, "{what}: a wall {d:.2} m from the start");
             }
         }
         FamilyRules::Arena(r) => {
@@ -208,7 +208,7 @@ fn no_wall_lies_across_the_start_closer_than_the_vehicle_can_turn() {
     for size in SuiteSize::ALL {
         let r = WallsRules::for_size(size);
         assert!(
-            r.start_clearance_m >= v.speed / v.r_max + v.body_radius + 0.5 * r.thickness_m + 0.3,
+            r.clearances.start_m >= v.speed / v.r_max + v.body_radius + 0.5 * r.thickness_m + 0.3,
             "{r:?}"
         );
     }

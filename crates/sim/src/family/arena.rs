@@ -2,7 +2,7 @@
 //! thin posts. The start lies near one end facing roughly along the room, the targets in
 //! its far half.
 
-use super::{at, perimeter_walls, place_first, uniform, Draw, Keepout, PerLevel};
+use super::{at, perimeter_walls, place_first, uniform, Clearances, Draw, PerLevel};
 use crate::obstacle::ObstacleSpec;
 use crate::scenario::{Scenario, StartPose, Target, DEFAULT_CAPTURE_RADIUS};
 use crate::suite::{Level, SuiteSize};
@@ -31,10 +31,8 @@ pub struct ArenaRules {
     pub wall_clearance_m: f64,
     /// Minimum distance from a post to a wall, and between posts (m, default 0.35).
     pub post_gap_m: f64,
-    /// Minimum distance from the start to a post (m, default 0.4).
-    pub start_clearance_m: f64,
-    /// Minimum distance from every target to a post (m, default 0.2).
-    pub target_clearance_m: f64,
+    /// Distances from the start and from every target to a post (m, default 0.4 and 0.2).
+    pub clearances: Clearances,
     /// Minimum distance between the start and a target (m, default 0.6).
     pub min_route_m: f64,
     /// Largest start heading away from the room's long axis (rad, default 0.5).
@@ -52,8 +50,7 @@ impl ArenaRules {
             targets: 8,
             wall_clearance_m: 0.3,
             post_gap_m: 0.35,
-            start_clearance_m: 0.4,
-            target_clearance_m: 0.2,
+            clearances: Clearances { start_m: 0.4, target_m: 0.2 },
             min_route_m: 0.6,
             max_start_yaw: 0.5,
         };
@@ -87,12 +84,7 @@ impl ArenaRules {
             // world valid if a user's rules leave none.
             targets.push(Target { x: hx - w, y: 0.0, radius: DEFAULT_CAPTURE_RADIUS });
         }
-        let keep = Keepout {
-            start,
-            start_clearance_m: self.start_clearance_m,
-            targets: &targets,
-            target_clearance_m: self.target_clearance_m,
-        };
+        let keep = self.clearances.around(start, &targets);
         let mut sc = Scenario::empty(name, ws, StartPose { x: start.x, y: start.y, yaw }, targets[0]);
         sc.obstacles = perimeter_walls(&ws, self.thickness_m);
         let fixed = sc.obstacles.len();

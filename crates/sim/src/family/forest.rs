@@ -1,7 +1,7 @@
 //! `forest`: many static cylinders of mixed radii (thin trunks to thick ones) and some
 //! movers, inside the target ring.
 
-use super::{at, gap, place_first, uniform, Draw, Keepout, PerLevel, TargetRing};
+use super::{at, gap, place_first, uniform, Clearances, Draw, PerLevel, TargetRing};
 use crate::obstacle::ObstacleSpec;
 use crate::suite::{Level, SuiteSize};
 use rand::Rng;
@@ -31,10 +31,9 @@ pub struct ForestRules {
     /// Minimum surface gap between obstacles (m, default 0.35: the vehicle's 0.14 m disc
     /// with room on both sides).
     pub gap_m: f64,
-    /// Minimum distance from the start to any obstacle's swept range (m, default 0.5).
-    pub start_clearance_m: f64,
-    /// Minimum distance from every target to any obstacle's swept range (m, default 0.3).
-    pub target_clearance_m: f64,
+    /// Distances from the start and from every target to any obstacle's swept range (m,
+    /// default 0.5 and 0.3).
+    pub clearances: Clearances,
     /// Movers' movement range length (m): uniform (5 m: 0.5-1.2; 20 m: 1-3).
     pub range_len_m: (f64, f64),
     /// Movers' speed (m/s): uniform (default 0.15-0.35, mean half the UAV's).
@@ -52,8 +51,7 @@ impl ForestRules {
             radius_m: (0.05, 0.3),
             mover_radius_m: 0.15,
             gap_m: 0.35,
-            start_clearance_m: 0.5,
-            target_clearance_m: 0.3,
+            clearances: Clearances { start_m: 0.5, target_m: 0.3 },
             range_len_m: (0.5, 1.2),
             speed_mps: (0.15, 0.35),
         };
@@ -72,17 +70,12 @@ impl ForestRules {
     /// Half-side of the square the obstacles are placed in (m): inside the ring, clear of
     /// the targets.
     pub fn field_half_m(&self) -> f64 {
-        self.targets.ring * 0.5 * self.side_m - self.target_clearance_m - self.radius_m.1
+        self.clearances.field_half_m(&self.targets, self.side_m, self.radius_m.1)
     }
 
     pub(crate) fn draw(&self, name: &str, level: Level, rng: &mut ChaCha8Rng) -> Draw {
         let targets = self.targets.place(self.side_m, rng);
-        let keep = Keepout {
-            start: Vec2::new(0.0, 0.0),
-            start_clearance_m: self.start_clearance_m,
-            targets: &targets,
-            target_clearance_m: self.target_clearance_m,
-        };
+        let keep = self.clearances.around(Vec2::new(0.0, 0.0), &targets);
         let field = self.field_half_m();
         let mut obs: Vec<ObstacleSpec> = Vec::new();
         let mut complete = true;

@@ -226,20 +226,43 @@ fn feasible(name: &str, rng: &mut ChaCha8Rng, mut draw: impl FnMut(&mut ChaCha8R
     scenario
 }
 
+/// How far obstacles keep from the start and from every target: surface distance to
+/// everything an obstacle ever occupies over its movement range.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Clearances {
+    /// Minimum distance from the start (m).
+    pub start_m: f64,
+    /// Minimum distance from every target (m).
+    pub target_m: f64,
+}
+
+impl Clearances {
+    /// The keep-out around `start` and `targets`.
+    pub(crate) fn around(self, start: Vec2, targets: &[Target]) -> Keepout<'_> {
+        Keepout { start, targets, clearances: self }
+    }
+
+    /// Half-side of the square a target ring's field of obstacles of radius up to `r_max`
+    /// is placed in (m): inside the ring, clear of the targets.
+    pub(crate) fn field_half_m(self, ring: &TargetRing, side_m: f64, r_max: f64) -> f64 {
+        ring.ring * 0.5 * side_m - self.target_m - r_max
+    }
+}
+
 /// Where obstacles may not go: clearances around the start and the targets.
 pub(crate) struct Keepout<'a> {
-    pub start: Vec2,
-    pub start_clearance_m: f64,
-    pub targets: &'a [Target],
-    pub target_clearance_m: f64,
+    start: Vec2,
+    targets: &'a [Target],
+    clearances: Clearances,
 }
 
 impl Keepout<'_> {
     /// Whether everything `swept` ever occupies keeps the clearances.
     pub fn clear(&self, swept: &Segment) -> bool {
         let s = Shape::Segment(*swept);
-        s.surface_distance(self.start) >= self.start_clearance_m
-            && self.targets.iter().all(|t| s.surface_distance(t.position()) >= self.target_clearance_m)
+        s.surface_distance(self.start) >= self.clearances.start_m
+            && self.targets.iter().all(|t| s.surface_distance(t.position()) >= self.clearances.target_m)
     }
 }
 

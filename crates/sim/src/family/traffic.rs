@@ -1,7 +1,7 @@
 //! `traffic`: moving cylinders and pendulums that cross the routes from the start to the
 //! targets, at 0.1-0.5 m/s; no static obstacles.
 
-use super::{at, place_first, uniform, Draw, Keepout, PerLevel, TargetRing};
+use super::{at, place_first, uniform, Clearances, Draw, PerLevel, TargetRing};
 use crate::obstacle::{Motion, ObstacleSpec};
 use crate::scenario::Target;
 use crate::suite::{segment_distance, Level, SuiteSize};
@@ -40,10 +40,9 @@ pub struct TrafficRules {
     /// Largest |cos| of the angle between a motion and a route it comes near (default 0.5:
     /// crossings at 60 deg or steeper; nothing approaches along a route from behind).
     pub crossing_cos_max: f64,
-    /// Minimum distance from the start to any swept range (m, default 0.6).
-    pub start_clearance_m: f64,
-    /// Minimum distance from every target to any swept range (m, default 0.3).
-    pub target_clearance_m: f64,
+    /// Distances from the start and from every target to any swept range (m, default 0.6
+    /// and 0.3).
+    pub clearances: Clearances,
 }
 
 impl TrafficRules {
@@ -60,8 +59,7 @@ impl TrafficRules {
             amplitude_m: (0.3, 0.8),
             route_margin_m: 0.3,
             crossing_cos_max: 0.5,
-            start_clearance_m: 0.6,
-            target_clearance_m: 0.3,
+            clearances: Clearances { start_m: 0.6, target_m: 0.3 },
         };
         match size {
             SuiteSize::S5 => s5,
@@ -78,7 +76,7 @@ impl TrafficRules {
 
     /// Half-side of the square the movement ranges lie in (m).
     pub fn field_half_m(&self) -> f64 {
-        self.targets.ring * 0.5 * self.side_m - self.target_clearance_m - self.radius_m.1
+        self.clearances.field_half_m(&self.targets, self.side_m, self.radius_m.1)
     }
 
     /// Whether a movement range from `a` to `b` of an obstacle of radius `r` crosses some
@@ -101,12 +99,7 @@ impl TrafficRules {
 
     pub(crate) fn draw(&self, name: &str, level: Level, rng: &mut ChaCha8Rng) -> Draw {
         let targets = self.targets.place(self.side_m, rng);
-        let keep = Keepout {
-            start: Vec2::new(0.0, 0.0),
-            start_clearance_m: self.start_clearance_m,
-            targets: &targets,
-            target_clearance_m: self.target_clearance_m,
-        };
+        let keep = self.clearances.around(Vec2::new(0.0, 0.0), &targets);
         let field = self.field_half_m();
         let inside = |p: Vec2| p.x.abs() <= field && p.y.abs() <= field;
         let mut obs: Vec<ObstacleSpec> = Vec::new();

@@ -8,7 +8,7 @@
 //! that wide and open at both ends; an L is open on two sides; and the channels between a
 //! piece and the perimeter ([`WallsRules::boundary_gap_m`], 0.8 m) are open at both ends.
 
-use super::{at, perimeter_walls, place_first, uniform, Draw, Keepout, PerLevel, TargetRing};
+use super::{at, perimeter_walls, place_first, uniform, Clearances, Draw, PerLevel, TargetRing};
 use crate::obstacle::ObstacleSpec;
 use crate::scenario::{Scenario, StartPose};
 use crate::suite::{segment_distance, Level, SuiteSize};
@@ -45,12 +45,11 @@ pub struct WallsRules {
     /// Minimum distance from a piece to the workspace edge, where the perimeter wall's
     /// inner face is (m, default 0.8).
     pub boundary_gap_m: f64,
-    /// Minimum distance from the start to any wall (m, default 1.0: a wall across the start
-    /// heading needs the turn radius, 0.5 m, plus the body, the wall's half thickness and
-    /// the yaw-rate lag; at 0.6 m the oracle hit such walls within 1.3 s).
-    pub start_clearance_m: f64,
-    /// Minimum distance from every target to any wall (m, default 0.4).
-    pub target_clearance_m: f64,
+    /// Distances from the start and from every target to any wall (m, default 1.0 and 0.4;
+    /// the start's: a wall across the start heading needs the turn radius, 0.5 m, plus the
+    /// body, the wall's half thickness and the yaw-rate lag; at 0.6 m the oracle hit such
+    /// walls within 1.3 s).
+    pub clearances: Clearances,
     /// Whether the perimeter is walled (default true).
     pub perimeter: bool,
 }
@@ -68,8 +67,7 @@ impl WallsRules {
             thickness_m: 0.1,
             spacing_m: 1.3,
             boundary_gap_m: 0.8,
-            start_clearance_m: 1.0,
-            target_clearance_m: 0.4,
+            clearances: Clearances { start_m: 1.0, target_m: 0.4 },
             perimeter: true,
         };
         match size {
@@ -116,12 +114,7 @@ impl WallsRules {
     pub(crate) fn draw(&self, name: &str, level: Level, rng: &mut ChaCha8Rng) -> Draw {
         let targets = self.targets.place(self.side_m, rng);
         let ws = Workspace::centred_square(self.side_m);
-        let keep = Keepout {
-            start: Vec2::new(0.0, 0.0),
-            start_clearance_m: self.start_clearance_m,
-            targets: &targets,
-            target_clearance_m: self.target_clearance_m,
-        };
+        let keep = self.clearances.around(Vec2::new(0.0, 0.0), &targets);
         let t = self.thickness_m;
         let bound = 0.5 * self.side_m - self.boundary_gap_m - 0.5 * t;
         let mut pieces: Vec<Vec<(Vec2, Vec2)>> = Vec::new();
