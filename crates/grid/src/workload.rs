@@ -3,10 +3,10 @@
 //! and a target inside the grid, so every step does the full work (update of a grid that
 //! is full of marks, decay, three beam marks, target mark, extraction).
 //!
-//! Session 1's workload computed positions in closed form as `0.05 t (cos 0.05 t, sin 0.05 t)`,
-//! a spiral whose speed grows with t (metres per step after a few hundred steps), so the
-//! grid was almost always empty after the move and the benchmark under-reported the cost
-//! of a step by about 6x. This one integrates the unicycle at constant speed.
+//! Positions come from integrating the unicycle at constant speed, not from a closed-form
+//! spiral such as `0.05 t (cos 0.05 t, sin 0.05 t)`, whose speed grows with t: there the
+//! grid is almost always empty after the move and a benchmark under-reports the cost of
+//! a step by about 6x.
 
 use crate::types::BeamSample;
 

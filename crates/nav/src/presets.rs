@@ -151,11 +151,11 @@ pub fn preset(name: &str) -> Option<Preset> {
         env.teacher = Some(TeacherConfig::default());
     }
     if name == "trinav-avoid" || name == "trinav" {
-        // The paper-standard environment on a 4 x 4 m grid with the four changes that let a map policy avoid
-        // an obstacle just before the target (docs/training.md, "Why the learned policies
-        // hit the single obstacle"): a narrow target mark (the min rule no longer erases
-        // obstacles near the target), a signed bearing, the current ranges after the map
-        // (74 inputs) and the obstacle-on-the-line curriculum.
+        // The paper-standard environment on a 4 x 4 m grid with the four changes that let a
+        // map policy avoid an obstacle just before the target (docs/training.md, "Why the
+        // learned policies hit the single obstacle"): a narrow target mark (so the min rule
+        // cannot erase obstacles near the target), a signed bearing, the current ranges
+        // after the map (74 inputs) and the obstacle-on-the-line curriculum.
         env.grid.coverage_m = AVOID_COVERAGE_M;
         env.grid.target_sigma_cells = Some(AVOID_TARGET_SIGMA_CELLS);
         env.signed_bearing = true;
