@@ -180,6 +180,33 @@ pub struct NavEnvConfig {
     /// and so the deployed policy, are unchanged (beyond the paper; default false).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub privileged_critic: bool,
+    /// A curriculum over congestion: the training cells' levels open one at a time over
+    /// the first part of the budget (beyond the paper; default none, every cell from the
+    /// start). Needs `world.kind = "suite"` or `"mix"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub density_curriculum: Option<DensityCurriculum>,
+}
+
+/// Opens the training cells' congestion levels one at a time: with the n distinct levels
+/// of `world.cells` in order, at training progress p only the lowest
+/// 1 + floor(p / `until` * (n - 1)) of them are drawn (at most n), so the densest level
+/// joins at p = `until`. Episodes outside training (evaluation) draw every cell.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DensityCurriculum {
+    /// Fraction of the budget after which every level is drawn (range (0, 1]).
+    pub until: f64,
+}
+
+impl DensityCurriculum {
+    /// How many of `n_levels` distinct levels are open at training progress `progress`.
+    pub fn open_levels(&self, n_levels: usize, progress: f64) -> usize {
+        if n_levels <= 1 || progress >= self.until {
+            return n_levels;
+        }
+        let k = 1 + (progress.max(0.0) / self.until * (n_levels - 1) as f64).floor() as usize;
+        k.min(n_levels)
+    }
 }
 
 fn is_zero_usize(v: &usize) -> bool {
@@ -204,6 +231,7 @@ impl Default for NavEnvConfig {
             range_history: 0,
             previous_command: false,
             privileged_critic: false,
+            density_curriculum: None,
         }
     }
 }
@@ -230,6 +258,20 @@ impl NavEnvConfig {
         if let WorldDistribution::Suite { cells, .. } | WorldDistribution::Mix { cells, .. } = &self.world {
             if cells.is_empty() {
                 return Err(ConfigError::new("world.cells", "at least one (size, level) cell is required"));
+            }
+        }
+        if let Some(c) = &self.density_curriculum {
+            if !(c.until > 0.0 && c.until <= 1.0) {
+                return Err(ConfigError::new(
+                    "density_curriculum.until",
+                    format!("{} is outside the allowed range (0, 1]", c.until),
+                ));
+            }
+            if !matches!(self.world, WorldDistribution::Suite { .. } | WorldDistribution::Mix { .. }) {
+                return Err(ConfigError::new(
+                    "density_curriculum",
+                    "needs world.kind = \"suite\" or \"mix\" (the levels of world.cells)",
+                ));
             }
         }
         if let WorldDistribution::Mix { suites, .. } = &self.world {

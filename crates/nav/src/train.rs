@@ -108,6 +108,24 @@ impl TrainEnv {
         }
     }
 
+    /// Writes the whole navigation environment (worlds, teacher, curricula: more than the
+    /// checkpoints' `env_meta`, which holds what a deployed policy needs) to `dir/env.toml`,
+    /// so a run says what it was trained on. A resumed run whose directory already has
+    /// one refuses another environment.
+    fn record(&self, dir: &Path, resuming: bool) -> Result<(), TrainError> {
+        let TrainEnv::Nav { env, .. } = self else { return Ok(()) };
+        let path = dir.join("env.toml");
+        let text = toml::to_string(env).expect("a navigation config serialises to TOML");
+        if resuming {
+            if let Ok(stored) = std::fs::read_to_string(&path) {
+                if stored != text {
+                    return Err(TrainError::EnvConfigChanged { path });
+                }
+            }
+        }
+        Ok(trinav_core::io::write_atomic(&path, text.as_bytes())?)
+    }
+
     /// Whether a checkpoint's stored description is this environment's `meta`. A
     /// navigation description is compared as an [`EnvMeta`], so the fields older
     /// checkpoints lack count as their defaults.
@@ -227,6 +245,7 @@ impl TrainRun {
         if let Some(d) = &self.out_dir {
             let path = d.join("config.toml");
             trinav_core::io::write_atomic(&path, trainer.config().to_toml_string().as_bytes())?;
+            self.env.record(d, self.resume.is_some())?;
         }
         let opts = TrainOptions {
             total_timesteps: total,
@@ -379,6 +398,12 @@ pub enum TrainError {
         stored: serde_json::Value,
         /// This run's.
         wanted: serde_json::Value,
+    },
+    /// A resumed run was given an environment other than the one its directory records.
+    #[error("the run was trained on the environment of {} and cannot change it on resume (pass the same --env-config, or train into a new --out)", path.display())]
+    EnvConfigChanged {
+        /// The run's `env.toml`.
+        path: PathBuf,
     },
     /// The checkpoint could not be resumed.
     #[error("resuming from {}", dir.display())]

@@ -512,3 +512,51 @@ fn privileged_features_describe_the_nearest_obstacles_in_the_body_frame() {
     assert_eq!((plain.critic_extra_dim(), asym.critic_extra_dim()), (0, LEN));
     assert_eq!(plain.obs_dim(), asym.obs_dim());
 }
+
+#[test]
+fn density_curriculum_opens_the_levels_in_order_and_only_in_training() {
+    use trinav_nav::DensityCurriculum;
+    use trinav_ppo::Env;
+    use trinav_sim::{Level, Suite, SuiteSize};
+    let c = DensityCurriculum { until: 0.6 };
+    let open: Vec<usize> = [0.0, 0.29, 0.3, 0.59, 0.6, 1.0].iter().map(|&p| c.open_levels(3, p)).collect();
+    assert_eq!(open, [1, 1, 2, 2, 3, 3]);
+    assert_eq!(c.open_levels(1, 0.0), 1);
+    let cells = vec![
+        (SuiteSize::S5, Level::High),
+        (SuiteSize::S5, Level::Low),
+        (SuiteSize::S20, Level::Moderate),
+        (SuiteSize::S20, Level::Low),
+    ];
+    let cfg = NavEnvConfig {
+        world: trinav_nav::WorldDistribution::Suite { suite: Suite::Paper, cells },
+        use_map: false,
+        density_curriculum: Some(c),
+        ..Default::default()
+    };
+    // The level of the world an env draws, over many resets.
+    let levels = |env: &mut NavEnv| {
+        let mut obs = vec![0.0f32; env.obs_dim()];
+        let mut seen = std::collections::BTreeSet::new();
+        for seed in 0..60 {
+            env.reset(seed, &mut obs);
+            seen.insert(env.sim().unwrap().scenario().name.split('-').nth(2).unwrap().to_string());
+        }
+        seen.into_iter().collect::<Vec<_>>()
+    };
+    let mut env = NavEnv::new(cfg.clone()).unwrap();
+    assert_eq!(levels(&mut env), ["high", "low", "moderate"], "never told: every cell (evaluation)");
+    env.set_training_progress(0.0);
+    assert_eq!(levels(&mut env), ["low"]);
+    env.set_training_progress(0.45);
+    assert_eq!(levels(&mut env), ["low", "moderate"]);
+    env.set_training_progress(0.6);
+    assert_eq!(levels(&mut env), ["high", "low", "moderate"]);
+    // Bad settings name the field.
+    for until in [0.0, 1.5, f64::NAN] {
+        let bad = NavEnvConfig { density_curriculum: Some(DensityCurriculum { until }), ..cfg.clone() };
+        assert_eq!(NavEnv::new(bad).err().unwrap().field, "density_curriculum.until");
+    }
+    let paper = NavEnvConfig { world: trinav_nav::WorldDistribution::PaperTraining, ..cfg };
+    assert_eq!(NavEnv::new(paper).err().unwrap().field, "density_curriculum");
+}

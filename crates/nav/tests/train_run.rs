@@ -47,6 +47,19 @@ fn a_resume_refuses_another_seed_ppo_settings_or_environment_and_keeps_its_own()
     assert!(e.to_string().contains("was trained for another environment"), "{e}");
     let e = resume(TrainRun::pendulum()).start().err().unwrap();
     assert!(matches!(e, TrainError::Resume { .. }), "{e}");
+    // What the checkpoint's env_meta does not hold (worlds, randomisation, teacher) the
+    // run's env.toml does: it is the whole environment, and a resume may not change it.
+    let recorded: trinav_nav::NavEnvConfig =
+        toml::from_str(&std::fs::read_to_string(out.join("env.toml")).unwrap()).unwrap();
+    let TrainEnv::Nav { env: own, .. } = &small_nav(&out).env else { unreachable!() };
+    assert_eq!(&recorded, own);
+    let mut dropouts = small_nav(&out);
+    if let TrainEnv::Nav { env, .. } = &mut dropouts.env {
+        env.randomization.dropout_prob = Some(0.1);
+    }
+    let e = resume(dropouts).start().err().unwrap();
+    assert!(matches!(e, TrainError::EnvConfigChanged { .. }), "{e}");
+    assert!(e.to_string().contains("env.toml"), "{e}");
 
     // Its own seed and settings (given or not) resume, to the asked length.
     let same = TrainRun { ppo_given: true, ..small_nav(&out) };

@@ -64,6 +64,13 @@ pub trait Env: Send {
     fn critic_extra(&self, out: &mut [f32]) {
         let _ = out;
     }
+    /// How far training has come: the fraction of the asked budget done (0 at the start,
+    /// 1 at the end), given to every training env before each rollout, so an env can run
+    /// a curriculum; the episodes it starts afterwards may depend on it. Envs that are
+    /// never told (evaluation envs) keep their own default. The default ignores it.
+    fn set_training_progress(&mut self, frac: f64) {
+        let _ = frac;
+    }
 }
 
 impl<E: Env + ?Sized> Env for Box<E> {
@@ -93,6 +100,9 @@ impl<E: Env + ?Sized> Env for Box<E> {
     }
     fn critic_extra(&self, out: &mut [f32]) {
         (**self).critic_extra(out)
+    }
+    fn set_training_progress(&mut self, frac: f64) {
+        (**self).set_training_progress(frac)
     }
 }
 

@@ -61,6 +61,11 @@ pub struct EnvSlotState {
     pub episode_return: f64,
     /// Steps of the current episode so far.
     pub episode_len: u64,
+    /// The training progress the env was told when the current episode started
+    /// ([`Env::set_training_progress`]; absent in checkpoints from before it existed,
+    /// whose envs had no curriculum).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub episode_progress: Option<f64>,
 }
 
 /// A finished episode (SB3 `Monitor` info: raw return and length).
@@ -94,6 +99,10 @@ struct Slot {
     /// of the episode that just ended (empty when the env has none).
     extra: Vec<f32>,
     terminal_extra: Vec<f32>,
+    /// The training progress last given to the env, and the one its current episode
+    /// started with (None until the trainer gives one).
+    progress: Option<f64>,
+    episode_progress: Option<f64>,
 }
 
 impl Slot {
@@ -106,6 +115,7 @@ impl Slot {
     }
     fn reset(&mut self) {
         self.episode_seed = self.rng.next_u64();
+        self.episode_progress = self.progress;
         self.episode_actions.clear();
         self.episode_return = 0.0;
         self.episode_len = 0;
@@ -212,6 +222,8 @@ impl VecEnv {
                 labels_on: false,
                 extra: vec![0.0; d.4],
                 terminal_extra: vec![0.0; d.4],
+                progress: None,
+                episode_progress: None,
             });
         }
         let (obs_dim, act_dim, low, high, extra_dim) =
@@ -352,6 +364,14 @@ impl VecEnv {
         }
     }
 
+    /// Tells every env how far training has come ([`Env::set_training_progress`]).
+    pub fn set_training_progress(&mut self, frac: f64) {
+        for s in &mut self.slots {
+            s.progress = Some(frac);
+            s.env.set_training_progress(frac);
+        }
+    }
+
     /// Snapshot for checkpoints.
     pub fn save_state(&self) -> Vec<EnvSlotState> {
         self.slots
@@ -362,6 +382,7 @@ impl VecEnv {
                 episode_actions: s.episode_actions.clone(),
                 episode_return: s.episode_return,
                 episode_len: s.episode_len,
+                episode_progress: s.episode_progress,
             })
             .collect()
     }
@@ -379,6 +400,11 @@ impl VecEnv {
             }
             s.rng = st.rng.restore()?;
             s.episode_seed = st.episode_seed;
+            if let Some(p) = st.episode_progress {
+                s.env.set_training_progress(p);
+            }
+            s.progress = st.episode_progress;
+            s.episode_progress = st.episode_progress;
             s.env.reset(st.episode_seed, &mut s.obs);
             for act in st.episode_actions.chunks_exact(a) {
                 let r = s.env.step(act, &mut s.obs);

@@ -421,3 +421,74 @@ fn asymmetric_critic_predicts_from_privileged_features_the_actor_never_sees() {
         other => panic!("expected a mismatch, got {:?}", other.map(|_| ())),
     }
 }
+
+/// A pendulum whose episodes start further into their swing the further training has
+/// come (a curriculum): `floor(3 p)` zero-torque steps after the reset at progress p.
+/// Records every progress it is told.
+struct Staged {
+    inner: Pendulum,
+    progress: f64,
+    told: std::sync::Arc<std::sync::Mutex<Vec<f64>>>,
+}
+
+impl Env for Staged {
+    fn obs_dim(&self) -> usize {
+        self.inner.obs_dim()
+    }
+    fn act_dim(&self) -> usize {
+        self.inner.act_dim()
+    }
+    fn action_low(&self) -> Vec<f32> {
+        self.inner.action_low()
+    }
+    fn action_high(&self) -> Vec<f32> {
+        self.inner.action_high()
+    }
+    fn reset(&mut self, seed: u64, obs: &mut [f32]) {
+        self.inner.reset(seed, obs);
+        for _ in 0..(3.0 * self.progress).floor() as usize {
+            self.inner.step(&[0.0], obs);
+        }
+    }
+    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> trinav_ppo::Step {
+        self.inner.step(action, obs)
+    }
+    fn set_training_progress(&mut self, frac: f64) {
+        self.progress = frac;
+        self.told.lock().unwrap().push(frac);
+    }
+}
+
+fn staged_factory(told: std::sync::Arc<std::sync::Mutex<Vec<f64>>>) -> Box<trinav_ppo::EnvFactory> {
+    Box::new(move |_i: usize| {
+        Box::new(Staged { inner: Pendulum::new(), progress: 0.0, told: told.clone() }) as Box<dyn Env>
+    })
+}
+
+#[test]
+fn training_progress_reaches_every_env_before_each_rollout_and_resumes_exactly() {
+    let total = 6 * 3 * 64;
+    let told = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let mut straight = Trainer::new(small_cfg(), staged_factory(told.clone()), None, 5).unwrap();
+    for _ in 0..6 {
+        straight.update(total).unwrap();
+    }
+    // Three envs, each told before each of the six rollouts.
+    let expect: Vec<f64> = (0..6).flat_map(|u| [u as f64 / 6.0; 3]).collect();
+    assert_eq!(*told.lock().unwrap(), expect);
+    // Pendulum episodes last 200 steps: the second ones start in the fourth rollout
+    // (progress 1/2, one step into the swing) and are still running at the checkpoint
+    // after it, so their replay must use the progress they started with.
+    let dir = tmp_dir("progress-resume");
+    let mut first = Trainer::new(small_cfg(), staged_factory(told.clone()), None, 5).unwrap();
+    for _ in 0..4 {
+        first.update(total).unwrap();
+    }
+    first.save_checkpoint(&dir.join("ck"), &serde_json::json!({})).unwrap();
+    drop(first);
+    let (mut resumed, _) = Trainer::resume(&dir.join("ck"), staged_factory(told.clone()), None).unwrap();
+    for _ in 4..6 {
+        resumed.update(total).unwrap();
+    }
+    assert!(straight.params() == resumed.params(), "weights differ after resume");
+}

@@ -60,6 +60,8 @@ impl Trainer {
     /// learning-rate schedule over `total_timesteps`. No files are written.
     pub fn update(&mut self, total_timesteps: u64) -> Result<UpdateLog, PpoError> {
         self.progress.total_timesteps = total_timesteps;
+        let done = self.progress.num_timesteps as f64 / total_timesteps.max(1) as f64;
+        self.venv.set_training_progress(done.min(1.0));
         self.collect_rollout();
         self.progress.iteration += 1;
         let (ep_rew_mean, ep_len_mean) = self.bookkeeping.episode_means().unzip();
