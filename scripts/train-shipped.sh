@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # Reproduces the shipped policies in policies/: trains every paper preset with seeds 1-4
-# (1M steps each) on the dense suite, evaluates every candidate on dense validation layouts (suite layout seeds
-# 1000-1047 x 4 targets, all six congested cells; disjoint from the test layouts 0-95 that
-# docs/training.md reports and from the training layouts, which are offset by 2^32), and
-# copies the candidate with the highest mean validation success into policies/<preset>/.
+# (1M steps each) on the dense suite, evaluates every candidate on dense validation
+# layouts (suite layout seeds 1000-1047 x 4 targets, all six congested cells; disjoint
+# from the test layouts 0-95 that docs/training.md reports and from the training layouts,
+# which are offset by 2^32), and copies the candidate with the highest mean validation
+# success into policies/<preset>/; then the beyond-the-paper and imitation presets below.
 #
 # usage: scripts/train-shipped.sh [OUT_DIR] [TRINAV_BINARY]
 # Defaults: runs/shipped and target/release/trinav (build it with cargo build --release).
-# About 90 minutes on 2 cores (the imitation presets train at a quarter of the speed). Same binary, same result: every step is seeded.
+# About 100 minutes on 2 cores (the sum of its parts' measured timings; the imitation
+# presets train at a quarter of the speed). Same binary, same result: every step is seeded.
 set -euo pipefail
 out=${1:-runs/shipped}
 bin=${2:-target/release/trinav}
@@ -110,26 +112,25 @@ awk -F, 'NR > 1 { g[$1] += $5 } END { for (m in g) print g[m], m }' "$out/valida
   | sort -k1,1nr -k2,2 | tee "$out/validation-$p/ranking.txt"
 echo "$p: best on the lab scenarios: $(head -1 "$out/validation-$p/ranking.txt")"
 install "$p" "$(head -1 "$out/validation-$p/ranking.txt")"
-# The imitation presets (docs/training.md, "Imitating the oracle"): paper-standard-dagger
-# and paper-enhanced-dagger (the paper's actor and state; the two train identically, a
-# given seed gives the same weights, and the enhanced one flies with S-shape) and trinav
-# (ppo-trinav, trained over the world families). Seeds 1-4; the last checkpoint of each
-# seed flies the calibrated paper suite's validation layouts (1000-1047 x 4 targets, six
-# congested cells), trinav's also those of the forest, walls, arena and traffic families,
-# and the seed with the highest mean success ships.
-imitation=(paper-standard-dagger paper-enhanced-dagger trinav)
-for p in "${imitation[@]}"; do train "$p" "${seeds[@]}"; done
+# The presets trained over the paper and dense suites and the world families
+# (docs/training.md, "Imitating the oracle" and after): paper-standard-dagger and
+# paper-enhanced-dagger (the paper's map actor and state with the imitation term; the two
+# train identically, a given seed gives the same weights, and the enhanced one flies with
+# S-shape), paper-nomap-mix and paper-nomap-sshape-mix (the paper's no-map variants,
+# plain PPO) and trinav (ppo-trinav, with the imitation term). Seeds 1-4; the last
+# checkpoint of each seed flies the validation layouts (1000-1047 x 4 targets, six
+# congested cells) of the calibrated paper suite and of the forest, walls, arena and
+# traffic families, each with its S-shape wrapper where it has one, and the seed with the
+# highest mean success over the five (each weighing the same) ships.
+over_families=(paper-standard-dagger paper-enhanced-dagger paper-nomap-mix paper-nomap-sshape-mix trinav)
+for p in "${over_families[@]}"; do train "$p" "${seeds[@]}"; done
 wait
-for p in "${imitation[@]}"; do
+for p in "${over_families[@]}"; do
   suffix=""
-  [ "$p" = paper-enhanced-dagger ] && suffix="+sshape"
+  case "$p" in paper-enhanced-dagger|paper-nomap-sshape-mix) suffix="+sshape" ;; esac
   methods=""
   for s in "${seeds[@]}"; do methods+="${methods:+,}policy:$out/$p-s$s/checkpoints/last$suffix"; done
-  if [ "$p" = trinav ]; then
-    best=$(best_over_suites "paper forest walls arena traffic" "$methods" "$out/validation-$p")
-  else
-    best=$(best_on_validation paper "$methods" "$out/validation-$p")
-  fi
+  best=$(best_over_suites "paper forest walls arena traffic" "$methods" "$out/validation-$p")
   echo "$p: best on validation: $best"
   install "$p" "$best"
 done

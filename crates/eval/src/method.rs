@@ -31,6 +31,12 @@ pub enum MethodId {
     PpoStandardDagger,
     /// The same policy flown with S-shape movement, as the paper's enhanced method.
     PpoEnhancedDagger,
+    /// The paper's no-map method (same actor and state) trained over the world families
+    /// (`paper-nomap-mix`).
+    PpoNoMapMix,
+    /// The paper's no-map S-shape method trained over the world families
+    /// (`paper-nomap-sshape-mix`).
+    PpoNoMapSshapeMix,
     /// Policy of the `trinav` preset: the best-effort learned planner (beyond the paper).
     PpoTrinav,
     /// Model-predictive control (PANOC).
@@ -49,7 +55,7 @@ use MethodId as M;
 
 impl MethodId {
     /// Every built-in method, learned ones first in the paper's table order.
-    pub const ALL: [MethodId; 14] = [
+    pub const ALL: [MethodId; 16] = [
         M::PpoNoMap,
         M::PpoNoMapSshape,
         M::PpoStandard,
@@ -58,6 +64,8 @@ impl MethodId {
         M::PpoLab,
         M::PpoStandardDagger,
         M::PpoEnhancedDagger,
+        M::PpoNoMapMix,
+        M::PpoNoMapSshapeMix,
         M::PpoTrinav,
         M::Mpc,
         M::Dwa,
@@ -83,6 +91,8 @@ impl MethodId {
             M::PpoLab => "ppo-lab",
             M::PpoStandardDagger => "ppo-standard-dagger",
             M::PpoEnhancedDagger => "ppo-enhanced-dagger",
+            M::PpoNoMapMix => "ppo-nomap-mix",
+            M::PpoNoMapSshapeMix => "ppo-nomap-sshape-mix",
             M::PpoTrinav => "ppo-trinav",
             M::Mpc => "mpc",
             M::Dwa => "dwa",
@@ -104,6 +114,8 @@ impl MethodId {
             M::PpoLab => "PPO-Lab (beyond the paper)",
             M::PpoStandardDagger => "PPO-WithMap-NoSshape, DAgger-PPO",
             M::PpoEnhancedDagger => "PPO-WithMap-WithSshape, DAgger-PPO",
+            M::PpoNoMapMix => "PPO-NoMap-NoSshape, over the families",
+            M::PpoNoMapSshapeMix => "PPO-NoMap-WithSshape, over the families",
             M::PpoTrinav => "PPO-TriNav (beyond the paper)",
             M::Mpc => "MPC",
             M::Dwa => "DWA",
@@ -125,6 +137,8 @@ impl MethodId {
             M::PpoLab => "trinav-lab",
             M::PpoStandardDagger => "paper-standard-dagger",
             M::PpoEnhancedDagger => "paper-enhanced-dagger",
+            M::PpoNoMapMix => "paper-nomap-mix",
+            M::PpoNoMapSshapeMix => "paper-nomap-sshape-mix",
             M::PpoTrinav => "trinav",
             _ => return None,
         })

@@ -12,7 +12,7 @@ use trinav_eval::registry::Registry;
 use trinav_eval::runner::PlannerFactory;
 use trinav_sim::{run_episode, Scenario, Sim, SimOptions};
 
-const POLICIES: [&str; 8] = [
+const POLICIES: [&str; 10] = [
     "paper-standard",
     "paper-enhanced",
     "paper-nomap",
@@ -20,6 +20,8 @@ const POLICIES: [&str; 8] = [
     "trinav-avoid",
     "paper-standard-dagger",
     "paper-enhanced-dagger",
+    "paper-nomap-mix",
+    "paper-nomap-sshape-mix",
     "trinav",
 ];
 

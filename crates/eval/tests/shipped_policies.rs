@@ -91,11 +91,9 @@ fn the_map_policies_pass_the_single_obstacle_worlds() {
     }
 }
 
-/// The imitation-trained paper actor avoids the cylinder but then circles the target
-/// until the time limit in three of the four worlds (docs/training.md, "Imitating the
-/// oracle"): ignored, a known failure; run with `-- --ignored` to check a new policy.
+/// The imitation-trained paper actor (trained over the world families) passes them too,
+/// alone and in S-shape.
 #[test]
-#[ignore = "known failure: ppo-standard-dagger times out circling the target (docs/training.md)"]
 fn the_dagger_policies_pass_the_single_obstacle_worlds() {
     let failed: Vec<String> = ["ppo-standard-dagger", "ppo-enhanced-dagger"]
         .into_iter()
@@ -104,7 +102,7 @@ fn the_dagger_policies_pass_the_single_obstacle_worlds() {
     assert!(failed.is_empty(), "{failed:#?}");
 }
 
-/// The no-map policies FAIL the single-obstacle check (docs/training.md, "Why the learned
+/// The no-map policies (both procedures) FAIL the single-obstacle check (docs/training.md, "Why the learned
 /// policies hit the single obstacle": SPEC 8's no-map state holds two readings of each beam
 /// and an unsigned bearing, so once turned away a policy cannot tell which way the target
 /// lies), so the test is ignored; run it with
@@ -112,7 +110,9 @@ fn the_dagger_policies_pass_the_single_obstacle_worlds() {
 #[test]
 #[ignore = "known failure: the shipped no-map policies collide (issue 5, docs/training.md)"]
 fn the_nomap_policies_pass_the_single_obstacle_worlds() {
-    let failed: Vec<String> =
-        ["ppo-nomap", "ppo-nomap-sshape"].into_iter().flat_map(single_obstacle_failures).collect();
+    let failed: Vec<String> = ["ppo-nomap", "ppo-nomap-sshape", "ppo-nomap-mix", "ppo-nomap-sshape-mix"]
+        .into_iter()
+        .flat_map(single_obstacle_failures)
+        .collect();
     assert!(failed.is_empty(), "{failed:?}");
 }

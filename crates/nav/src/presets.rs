@@ -9,15 +9,20 @@
 //! | `trinav-avoid` | yes (4 x 4 m) | no | no | 74 |
 //! | `paper-standard-dagger` | yes (2 x 2 m) | no | no | 68 |
 //! | `paper-enhanced-dagger` | yes (2 x 2 m) | no | yes | 68 |
+//! | `paper-nomap-mix` | no | no | no | 10 |
+//! | `paper-nomap-sshape-mix` | no | yes | yes | 10 |
 //! | `trinav` | yes (4 x 4 m) | no | no | 74 |
 //!
 //! The `-dagger` presets are the paper's standard and enhanced variants (same actor, same
-//! inputs, same environment) trained with an imitation term: PPO whose actor loss also
-//! pulls the policy's mean towards the oracle planner's command in every state the policy
-//! visits (DAgger labels), with a weight falling from 1 to 0 over the first half of the
-//! run, the second half being plain PPO fine-tuning. `trinav` (`ppo-trinav`) is
-//! `trinav-avoid`'s state trained the same way. Measured in docs/training.md
-//! ("Imitating the oracle").
+//! inputs, same vehicle and sensors) trained with an imitation term: PPO whose actor loss
+//! also pulls the policy's mean towards the oracle planner's command in every state the
+//! policy visits (DAgger labels), with a weight falling from 1 to 0 over the first half of
+//! the run, the second half being plain PPO fine-tuning, over a mix of kinds of world
+//! (the paper and dense suites and four world families). `trinav` (`ppo-trinav`) is
+//! `trinav-avoid`'s state trained the same way. The `-mix` presets are the no-map
+//! variants trained with plain PPO over the same mix of worlds (imitation does not help a
+//! state that cannot tell on which side the target lies). Measured in docs/training.md
+//! ("Imitating the oracle" and after).
 //!
 //! Beyond the paper: `trinav-avoid` (a map policy that avoids an obstacle just before the
 //! target) and `trinav-lab` (the paper's lab room, for real flights; docs/flight.md).
@@ -35,8 +40,9 @@
 //!   trained there for 400k steps reached 50 % on 20 x 20 high and 6 % on 5 x 5 high (both
 //!   with moving obstacles it never saw), so the presets train on the suite's low /
 //!   moderate / high cells of both sizes (layout seeds disjoint from every test seed);
-//!   `world = { kind = "paper-training" }` restores the paper's world. The presets draw
-//!   them from the `dense` suite, on which the shipped policies were trained and chosen;
+//!   `world = { kind = "paper-training" }` restores the paper's world. The paper presets
+//!   draw them from the `dense` suite, on which their shipped policies were trained and
+//!   chosen; the imitation presets from a mix of suites and families;
 //! - terminal reward R_bar = 50 (the paper does not state it; SPEC's default is 10): with
 //!   10, a collision costs about as much as ten steps of shaping penalty while detouring,
 //!   and at 300k steps the policy reached 33 % on 20 x 20 high against 65 % with 50;
@@ -76,9 +82,9 @@ pub struct Preset {
     pub seed: u64,
 }
 
-/// Names of all presets: the paper's four variants, then `trinav-avoid` and `trinav-lab`
-/// (beyond the paper).
-pub const PRESET_NAMES: [&str; 9] = [
+/// Names of all presets: the paper's four variants, `trinav-avoid` and `trinav-lab`
+/// (beyond the paper), the paper's variants with the better training procedure, `trinav`.
+pub const PRESET_NAMES: [&str; 11] = [
     "paper-standard",
     "paper-enhanced",
     "paper-nomap",
@@ -87,6 +93,8 @@ pub const PRESET_NAMES: [&str; 9] = [
     "trinav-lab",
     "paper-standard-dagger",
     "paper-enhanced-dagger",
+    "paper-nomap-mix",
+    "paper-nomap-sshape-mix",
     "trinav",
 ];
 
@@ -141,6 +149,8 @@ pub fn preset(name: &str) -> Option<Preset> {
         "trinav-lab" => ("PPO-Lab (beyond the paper)", true, None, None),
         "paper-standard-dagger" => ("PPO-WithMap-NoSshape, DAgger-PPO", true, None, None),
         "paper-enhanced-dagger" => ("PPO-WithMap-WithSshape, DAgger-PPO", true, None, sshape),
+        "paper-nomap-mix" => ("PPO-NoMap-NoSshape, over the families", false, None, None),
+        "paper-nomap-sshape-mix" => ("PPO-NoMap-WithSshape, over the families", false, sshape, sshape),
         "trinav" => ("PPO-TriNav (beyond the paper)", true, None, None),
         _ => return None,
     };
@@ -162,10 +172,11 @@ pub fn preset(name: &str) -> Option<Preset> {
         env.map_with_ranges = true;
         env.randomization.blocker = Some(crate::config::Blocker::default());
     }
-    if name == "trinav" {
+    if imitates || name.ends_with("-mix") {
         // Domain randomisation over kinds of world: a policy trained on cylinders alone
         // never sees a wall or a thin post, and fails among them (docs/training.md,
-        // "Training over the world families").
+        // "Training over the world families"; for the paper's actor, "The paper's actor
+        // over the families").
         env.world = WorldDistribution::Mix { suites: TRINAV_SUITES.to_vec(), cells };
     }
     if name == "trinav-lab" {
@@ -229,7 +240,7 @@ mod tests {
         avoid.map_with_ranges = false;
         assert_eq!(avoid, std.env);
         // The -dagger presets are their paper variant plus the teacher and the imitation
-        // term; trinav is trinav-avoid plus the same, trained over the families.
+        // term, trained over the families; trinav is trinav-avoid plus the same.
         for (dagger, paper) in [
             ("paper-standard-dagger", "paper-standard"),
             ("paper-enhanced-dagger", "paper-enhanced"),
@@ -238,13 +249,29 @@ mod tests {
             let (d, p) = (preset(dagger).unwrap(), preset(paper).unwrap());
             let mut env = d.env.clone();
             assert_eq!(env.teacher.take(), Some(TeacherConfig::default()), "{dagger}");
-            if let WorldDistribution::Mix { suites, cells } = &env.world {
-                assert_eq!((dagger, suites.as_slice()), ("trinav", TRINAV_SUITES.as_slice()));
-                env.world = WorldDistribution::Suite { suite: Suite::Dense, cells: cells.clone() };
-            }
+            let WorldDistribution::Mix { suites, cells } = &env.world else {
+                panic!("{dagger} trains over the mix of worlds")
+            };
+            assert_eq!(suites.as_slice(), TRINAV_SUITES.as_slice(), "{dagger}");
+            env.world = WorldDistribution::Suite { suite: Suite::Dense, cells: cells.clone() };
             assert_eq!(env, p.env, "{dagger}");
             assert_eq!(d.ppo, imitation_ppo());
             assert_eq!(d.execution_sshape, p.execution_sshape);
+        }
+    }
+
+    #[test]
+    fn the_mix_presets_are_their_paper_variant_over_the_mix_of_worlds() {
+        for (mix, paper) in
+            [("paper-nomap-mix", "paper-nomap"), ("paper-nomap-sshape-mix", "paper-nomap-sshape")]
+        {
+            let (m, p) = (preset(mix).unwrap(), preset(paper).unwrap());
+            let mut env = m.env.clone();
+            let WorldDistribution::Mix { suites, cells } = &env.world else { panic!("{mix}") };
+            assert_eq!(suites.as_slice(), TRINAV_SUITES.as_slice(), "{mix}");
+            env.world = WorldDistribution::Suite { suite: Suite::Dense, cells: cells.clone() };
+            assert_eq!(env, p.env, "{mix}");
+            assert_eq!((m.ppo, m.execution_sshape), (p.ppo, p.execution_sshape), "{mix}");
         }
     }
 
