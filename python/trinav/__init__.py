@@ -44,8 +44,8 @@ __version__ = "0.1.0"
 #: Training presets (``trinav train --preset``).
 PRESETS: tuple[str, ...] = tuple(_native.PRESETS)
 #: Scenario suites the Rust side knows: ``paper`` (fitted to the paper's path lengths and
-#: clearances, the default) and ``dense`` (the earlier rules, on which the shipped
-#: policies were trained).
+#: clearances, the default), ``dense`` (obstacles over the whole ring, on which the paper
+#: presets train) and the world families (docs/families.md).
 SUITES: tuple[str, ...] = tuple(_native.SUITES)
 #: Built-in method names (``policy:DIR``, ``NAME+sshape``, ``NAME+fence`` and
 #: ``NAME:FILE.toml`` are accepted too).

@@ -26,8 +26,8 @@ pub struct Args {
         default_value = "ppo-nomap,ppo-nomap-sshape,ppo-standard,ppo-enhanced,mpc,dwa,apf,oracle"
     )]
     pub methods: Vec<String>,
-    /// Suite: paper (fitted to the paper's path lengths and clearances), dense (the
-    /// earlier rules, obstacles over the whole ring), or a world family: forest, walls,
+    /// Suite: paper (fitted to the paper's path lengths and clearances), dense (obstacles
+    /// over the whole ring, targets all around it), or a world family: forest, walls,
     /// arena, traffic, mixed (docs/families.md).
     #[arg(long, default_value = "paper", conflicts_with = "scenarios")]
     pub suite: Suite,

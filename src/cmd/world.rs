@@ -10,8 +10,8 @@ pub struct WorldArgs {
     /// Scenario TOML file (validated; errors name the field).
     #[arg(long, visible_alias = "from", conflicts_with_all = ["suite", "training"])]
     pub scenario: Option<PathBuf>,
-    /// Use a generated suite cell: paper (fitted to the paper's tables), dense (the earlier
-    /// rules), or a world family (docs/families.md).
+    /// Use a generated suite cell: paper (fitted to the paper's tables), dense (obstacles
+    /// over the whole ring), or a world family (docs/families.md).
     #[arg(long, conflicts_with = "training")]
     pub suite: Option<Suite>,
     /// Use the paper's training world (20 x 20 m, 16 static cylinders).

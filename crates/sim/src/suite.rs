@@ -33,8 +33,9 @@ pub use crate::suite_cell::{Level, SuiteSize};
 /// Which generator a suite cell comes from.
 ///
 /// `paper` is fitted to the paper's published path lengths and clearances by
-/// `trinav calibrate` (docs/evaluation.md, "The calibrated paper suite"); `dense` is the
-/// generator used before that fit, kept so every earlier number stays reproducible. Both
+/// `trinav calibrate` (docs/evaluation.md, "The calibrated paper suite"); `dense` spreads
+/// the obstacles over the whole target ring (the paper presets train on it, and its
+/// numbers stay reproducible). Both
 /// place cylinders under [`SuiteRules`]. The others are the world families of
 /// [`crate::family`] (docs/families.md), a generalisation benchmark over the same cell keys
 /// and layout seeds.
