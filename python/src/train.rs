@@ -27,6 +27,31 @@ fn update_dict<'py>(py: Python<'py>, u: &UpdateLog) -> PyResult<Bound<'py, PyDic
     Ok(d)
 }
 
+/// A preset's environment and PPO settings with the caller's overrides (Python dicts)
+/// applied and validated.
+struct Configs {
+    preset: trinav_nav::presets::Preset,
+    env: trinav_nav::NavEnvConfig,
+    ppo: trinav_ppo::PpoConfig,
+    /// Whether PPO overrides were given (a resume refuses settings other than its own).
+    ppo_given: bool,
+}
+
+impl Configs {
+    fn of(
+        preset: &str,
+        suite: &str,
+        env_overrides: Option<&Bound<'_, PyAny>>,
+        ppo_overrides: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<Configs> {
+        let env_over = env_overrides.map(|o| crate::json::from_py(o, "env_overrides")).transpose()?;
+        let ppo_over = ppo_overrides.map(|o| crate::json::from_py(o, "ppo_overrides")).transpose()?;
+        let (p, env) = env_config(preset, suite, env_over.as_ref())?;
+        let ppo = ppo_config(&p, ppo_over.as_ref())?;
+        Ok(Configs { preset: p, env, ppo, ppo_given: ppo_over.is_some() })
+    }
+}
+
 /// The preset's environment and PPO settings (with overrides applied and validated) as
 /// dicts: `{"env": NavEnvConfig, "ppo": PpoConfig}`.
 #[pyfunction]
@@ -38,10 +63,7 @@ pub fn preset_config<'py>(
     env_overrides: Option<&Bound<'py, PyAny>>,
     ppo_overrides: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let env_over = env_overrides.map(|o| crate::json::from_py(o, "env_overrides")).transpose()?;
-    let ppo_over = ppo_overrides.map(|o| crate::json::from_py(o, "ppo_overrides")).transpose()?;
-    let (p, env) = env_config(preset, suite, env_over.as_ref())?;
-    let ppo = ppo_config(&p, ppo_over.as_ref())?;
+    let Configs { env, ppo, .. } = Configs::of(preset, suite, env_overrides, ppo_overrides)?;
     let d = PyDict::new(py);
     d.set_item("env", crate::json::to_py(py, &serde_json::to_value(&env).map_err(crate::value_err)?)?)?;
     d.set_item("ppo", crate::json::to_py(py, &serde_json::to_value(&ppo).map_err(crate::value_err)?)?)?;
@@ -76,10 +98,8 @@ pub fn train<'py>(
     checkpoint_freq: u64,
     callback: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let env_over = env_overrides.map(|o| crate::json::from_py(o, "env_overrides")).transpose()?;
-    let ppo_over = ppo_overrides.map(|o| crate::json::from_py(o, "ppo_overrides")).transpose()?;
-    let (p, env) = env_config(preset, suite, env_over.as_ref())?;
-    let ppo = ppo_config(&p, ppo_over.as_ref())?;
+    let Configs { preset: p, env, ppo, ppo_given } =
+        Configs::of(preset, suite, env_overrides, ppo_overrides)?;
     if let Some(c) = &callback {
         if !c.bind(py).is_callable() {
             return Err(PyValueError::new_err("callback must be callable (metrics dict -> bool or None)"));
@@ -89,7 +109,7 @@ pub fn train<'py>(
     let run = TrainRun {
         env: TrainEnv::Nav { env, preset: Some(p.name.to_string()) },
         ppo,
-        ppo_given: ppo_over.is_some(),
+        ppo_given,
         // A new run's default; a resumed one keeps its checkpoint's.
         seed: if resume.is_some() { seed } else { Some(seed.unwrap_or(1)) },
         steps,
@@ -180,10 +200,7 @@ pub fn export_policy(
     env_overrides: Option<&Bound<'_, PyAny>>,
     ppo_overrides: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<()> {
-    let env_over = env_overrides.map(|o| crate::json::from_py(o, "env_overrides")).transpose()?;
-    let ppo_over = ppo_overrides.map(|o| crate::json::from_py(o, "ppo_overrides")).transpose()?;
-    let (p, env) = env_config(preset, suite, env_over.as_ref())?;
-    let ppo = ppo_config(&p, ppo_over.as_ref())?;
+    let Configs { preset: p, env, ppo, .. } = Configs::of(preset, suite, env_overrides, ppo_overrides)?;
     let nav = trinav_nav::NavEnv::new(env.clone()).map_err(crate::value_err)?;
     use trinav_ppo::Env;
     let (obs_dim, act_dim) = (nav.obs_dim(), nav.act_dim());
