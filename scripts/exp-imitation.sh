@@ -10,8 +10,8 @@
 # checkpoint (training-time evaluation), the first checkpoint at or after half the budget (imitation just ended)
 # and the last one on the paper suite's validation layouts (1000-1047 x 4 targets, the six
 # congested cells; disjoint from the test layouts 0-95 and from the training layouts,
-# offset by 2^32), beside the shipped policy. Prints each candidate's mean validation
-# success.
+# offset by 2^32), beside the shipped policy (the S-shape presets, paper-enhanced and
+# paper-nomap-sshape, fly with S-shape). Prints each candidate's mean validation success.
 #
 # usage: scripts/exp-imitation.sh OUT_DIR "SEEDS" VARIANT... (e.g. runs/exp-imitation "1 2 3 4"
 #        paper-standard:oracle:imitate paper-nomap:seen:handover). TRINAV (default target/release/trinav)
@@ -47,13 +47,16 @@ wait
 for v in "$@"; do
   IFS=: read -r p k c <<< "$v"
   case $p in paper-*) methods=ppo-${p#paper-} ;; trinav-*) methods=ppo-${p#trinav-} ;; esac
+  # The presets whose policies fly with S-shape (as their ppo-* method does).
+  sfx=""
+  case $p in paper-enhanced|paper-nomap-sshape) sfx="+sshape" ;; esac
   for s in "${seeds[@]}"; do
     ck="$out/$p-$k-$c-s$s/checkpoints"
     # The first periodic checkpoint at or after half the budget (checkpoints fall on whole updates).
     mid=$(ls "$ck" | sed -n 's/^step-//p' | sort -n | awk -v h=$((steps / 2)) '$1 >= h { print "step-" $1; exit }')
     for name in "${candidates[@]}"; do
       case $name in mid) name=$mid ;; esac
-      methods+=",policy:$ck/$name"
+      methods+=",policy:$ck/$name$sfx"
     done
   done
   for suite in "${suites[@]}"; do
