@@ -354,12 +354,37 @@ fn the_beyond_paper_configs_parse_and_differ_from_their_presets_as_documented() 
         if cfg.use_map {
             assert_eq!(undone.grid.target_combine, trinav_grid::TargetCombine::None);
             undone.grid.target_combine = trinav_grid::TargetCombine::Min;
-            // Measured on the 4 x 4 m grid the map presets used until session 4.
+            // Measured on a 4 x 4 m grid (the presets use the paper's 2 x 2 m).
             assert_eq!(undone.grid.coverage_m, trinav_nav::presets::AVOID_COVERAGE_M);
             undone.grid.coverage_m = trinav_nav::presets::MAP_COVERAGE_M;
         }
         assert_eq!(undone, preset(base).unwrap().env, "{file}");
     }
+}
+
+/// Every experiment config under configs/exp/ (docs/training.md's commands) still parses
+/// and validates: `ppo-*.toml` as PPO overrides of the paper's settings, the others as
+/// whole environments.
+#[test]
+fn every_experiment_config_parses_and_validates() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/exp");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().to_string();
+        let text = std::fs::read_to_string(&path).unwrap();
+        if name.starts_with("ppo-") {
+            let cfg = trinav_ppo::PpoConfig::paper()
+                .merge_toml_str(&text)
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            cfg.validate().unwrap_or_else(|e| panic!("{name}: {e}"));
+        } else {
+            let cfg: NavEnvConfig = toml::from_str(&text).unwrap_or_else(|e| panic!("{name}: {e}"));
+            NavEnv::new(cfg).unwrap_or_else(|e| panic!("{name}: {e}"));
+        }
+        n += 1;
+    }
+    assert!(n >= 20, "{n} configs in {}", dir.display());
 }
 
 /// The teacher only labels: the same actions give the same observations and rewards with
