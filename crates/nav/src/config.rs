@@ -207,6 +207,15 @@ impl DensityCurriculum {
         let k = 1 + (progress.max(0.0) / self.until * (n_levels - 1) as f64).floor() as usize;
         k.min(n_levels)
     }
+
+    /// The cells of `cells` open at training progress `progress`, in their order.
+    pub fn open_cells(&self, cells: &[(SuiteSize, Level)], progress: f64) -> Vec<(SuiteSize, Level)> {
+        let mut levels: Vec<Level> = cells.iter().map(|c| c.1).collect();
+        levels.sort_by_key(|l| l.index());
+        levels.dedup();
+        let open = &levels[..self.open_levels(levels.len(), progress)];
+        cells.iter().copied().filter(|c| open.contains(&c.1)).collect()
+    }
 }
 
 fn is_zero_usize(v: &usize) -> bool {

@@ -24,9 +24,9 @@ pub struct NavEnv {
     r_max: f64,
     last_outcome: Option<Termination>,
     teacher: Option<Teacher>,
-    /// The levels the density curriculum has open (None: every cell; the default, and
+    /// The cells the density curriculum has open (None: every cell; the default, and
     /// what an env the trainer never tells its progress keeps).
-    open_levels: Option<usize>,
+    open_cells: Option<Vec<(trinav_sim::SuiteSize, trinav_sim::Level)>>,
 }
 
 impl NavEnv {
@@ -58,7 +58,7 @@ impl NavEnv {
             sim: None,
             cfg,
             last_outcome: None,
-            open_levels: None,
+            open_cells: None,
         })
     }
 
@@ -85,53 +85,36 @@ impl NavEnv {
 
 /// Draws a training world and a target index, from every cell of `dist`.
 pub fn sample_world(dist: &WorldDistribution, rng: &mut ChaCha8Rng) -> (Scenario, usize) {
-    sample_world_within(dist, None, rng)
+    sample_world_from(dist, None, rng)
 }
 
-/// [`sample_world`] from only the cells whose level is among the lowest `open_levels`
-/// distinct levels of `dist`'s cells (all of them for None).
-pub fn sample_world_within(
+/// [`sample_world`] drawing the suite cell from `cells` instead of `dist`'s own (a
+/// curriculum's open cells; ignored by worlds that are not suite cells).
+pub fn sample_world_from(
     dist: &WorldDistribution,
-    open_levels: Option<usize>,
+    cells: Option<&[(trinav_sim::SuiteSize, trinav_sim::Level)]>,
     rng: &mut ChaCha8Rng,
 ) -> (Scenario, usize) {
     let scenario = match dist {
         WorldDistribution::PaperTraining => trinav_sim::training_world(rng.random()),
-        WorldDistribution::Suite { suite, cells } => training_cell(*suite, cells, open_levels, rng),
+        WorldDistribution::Suite { suite, cells: all } => training_cell(*suite, cells.unwrap_or(all), rng),
         WorldDistribution::Lab => trinav_sim::lab_world(training_layout(rng)),
-        WorldDistribution::Mix { suites, cells } => {
+        WorldDistribution::Mix { suites, cells: all } => {
             let suite = suites[rng.random_range(0..suites.len())];
-            training_cell(suite, cells, open_levels, rng)
+            training_cell(suite, cells.unwrap_or(all), rng)
         }
     };
     let target = rng.random_range(0..scenario.targets.len());
     (scenario, target)
 }
 
-/// The distinct levels of `cells`, lowest first.
-pub fn cell_levels(cells: &[(trinav_sim::SuiteSize, trinav_sim::Level)]) -> Vec<trinav_sim::Level> {
-    let mut levels: Vec<_> = cells.iter().map(|c| c.1).collect();
-    levels.sort_by_key(|l| l.index());
-    levels.dedup();
-    levels
-}
-
-/// One of `cells` of `suite` (those of the lowest `open_levels` levels), uniformly, with a
-/// training layout.
+/// One of `cells` of `suite`, uniformly, with a training layout.
 fn training_cell(
     suite: trinav_sim::Suite,
     cells: &[(trinav_sim::SuiteSize, trinav_sim::Level)],
-    open_levels: Option<usize>,
     rng: &mut ChaCha8Rng,
 ) -> Scenario {
-    let (size, level) = match open_levels {
-        None => cells[rng.random_range(0..cells.len())],
-        Some(k) => {
-            let open = &cell_levels(cells)[..k.max(1)];
-            let within: Vec<_> = cells.iter().filter(|c| open.contains(&c.1)).collect();
-            *within[rng.random_range(0..within.len())]
-        }
-    };
+    let (size, level) = cells[rng.random_range(0..cells.len())];
     suite.cell(size, level, training_layout(rng))
 }
 
@@ -220,7 +203,7 @@ impl Env for NavEnv {
 
     fn reset(&mut self, seed: u64, obs: &mut [f32]) {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let (mut scenario, target) = sample_world_within(&self.cfg.world, self.open_levels, &mut rng);
+        let (mut scenario, target) = sample_world_from(&self.cfg.world, self.open_cells.as_deref(), &mut rng);
         randomize(&mut scenario, target, &self.cfg.randomization, &mut rng);
         let opts = SimOptions {
             dynamics: self.cfg.dynamics,
@@ -278,7 +261,7 @@ impl Env for NavEnv {
         if let (Some(c), WorldDistribution::Suite { cells, .. } | WorldDistribution::Mix { cells, .. }) =
             (&self.cfg.density_curriculum, &self.cfg.world)
         {
-            self.open_levels = Some(c.open_levels(cell_levels(cells).len(), frac));
+            self.open_cells = Some(c.open_cells(cells, frac));
         }
     }
 
