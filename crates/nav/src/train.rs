@@ -117,10 +117,13 @@ impl TrainEnv {
         let path = dir.join("env.toml");
         let text = toml::to_string(env).expect("a navigation config serialises to TOML");
         if resuming {
-            if let Ok(stored) = std::fs::read_to_string(&path) {
-                if stored != text {
-                    return Err(TrainError::EnvConfigChanged { path });
+            match std::fs::read_to_string(&path) {
+                Ok(stored) if stored != text => return Err(TrainError::EnvConfigChanged { path }),
+                // A run directory without one (an older binary wrote it) is given one.
+                Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                    return Err(trinav_core::io::IoError::new("reading", &path, e).into())
                 }
+                _ => {}
             }
         }
         Ok(trinav_core::io::write_atomic(&path, text.as_bytes())?)
