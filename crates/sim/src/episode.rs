@@ -4,7 +4,7 @@ use crate::sim::{Sim, SimError, Termination};
 use crate::world::World;
 use crate::VehicleState;
 use serde::{Deserialize, Serialize};
-use trinav_core::{Planner, Shape};
+use trinav_core::{Planner, Shape, Vec2};
 
 /// A moving obstacle's position at one step.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -120,9 +120,17 @@ pub struct Contact {
     pub bearing: f64,
     /// Warning time: control steps between the first step at which a beam returned from
     /// this obstacle (the reading came from its surface; noise and dropouts included) and
-    /// the contact; `None` if no beam ever did.
+    /// the contact; `None` if no beam ever did. For a wall, only returns within
+    /// [`WALL_WARNING_RADIUS_M`] of the point of contact count: a wall seen at one end
+    /// gives no warning of a collision at the other.
     pub warning_steps: Option<usize>,
 }
+
+/// How near the point of contact on a wall's centre line a return must have been to count
+/// as warning of that collision (m): the vehicle's 0.07 m body radius plus the largest
+/// stretch of wall a beam sweeping past at the 0.05 m a step leaves between returns, with
+/// room for the reading's noise.
+pub const WALL_WARNING_RADIUS_M: f64 = 0.3;
 
 /// The vehicle state when the episode ended.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -220,9 +228,9 @@ pub fn run_episode_with(
     let mut records = Vec::new();
     let dyn_idx: Vec<usize> =
         sim.world().obstacles().iter().enumerate().filter(|(_, o)| o.is_dynamic()).map(|(i, _)| i).collect();
-    let mut first_seen: Vec<Option<usize>> = vec![None; sim.world().obstacles().len()];
+    let mut seen = Seen { first: vec![None; sim.world().obstacles().len()], wall_returns: Vec::new() };
     while sim.termination().is_none() {
-        mark_seen(sim, &mut first_seen);
+        seen.mark(sim);
         let t0 = opts.time_planner.then(std::time::Instant::now);
         let r_cmd = planner.plan(&sim.planner_input());
         let plan_time_s = t0.map_or(0.0, |t| t.elapsed().as_secs_f64());
@@ -252,8 +260,7 @@ pub fn run_episode_with(
         sim.step(r_cmd)?;
     }
     let s = sim.state();
-    let contact =
-        (sim.termination() == Some(Termination::Collision)).then(|| contact(sim, &first_seen)).flatten();
+    let contact = (sim.termination() == Some(Termination::Collision)).then(|| contact(sim, &seen)).flatten();
     Ok(EpisodeSummary {
         // The loop ends only once a termination is set.
         termination: sim.termination().unwrap_or(Termination::Timeout),
@@ -265,16 +272,49 @@ pub fn run_episode_with(
     })
 }
 
-/// Notes, for every beam that returned at this step, which obstacle the return came
-/// from ([`Sim::range_sources`]: the first obstacle along the beam from the true pose).
-fn mark_seen(sim: &Sim, first_seen: &mut [Option<usize>]) {
-    for &i in sim.range_sources().iter().flatten() {
-        first_seen[i].get_or_insert(sim.step_index());
+/// What the beams have returned so far, for the warning time of a collision.
+struct Seen {
+    /// Per obstacle, the first step at which a beam returned from it.
+    first: Vec<Option<usize>>,
+    /// Every return from a wall: (obstacle, step, world point of the return).
+    wall_returns: Vec<(usize, usize, Vec2)>,
+}
+
+impl Seen {
+    /// Notes, for every beam that returned at this step, which obstacle the return came
+    /// from ([`Sim::range_sources`]: the first obstacle along the beam from the true pose),
+    /// and for a wall where on it (true pose, reading as measured).
+    fn mark(&mut self, sim: &Sim) {
+        let step = sim.step_index();
+        let pose = sim.pose();
+        for ((source, reading), beam) in sim.range_sources().iter().zip(sim.ranges()).zip(sim.beams()) {
+            let (Some(i), Some(d)) = (*source, *reading) else { continue };
+            self.first[i].get_or_insert(step);
+            if matches!(sim.world().obstacles()[i], crate::ObstacleSpec::Wall { .. }) {
+                self.wall_returns.push((i, step, pose.body_to_world(beam.body_point(d))));
+            }
+        }
+    }
+
+    /// Steps between the first warning of a collision with obstacle `i` at `contact`
+    /// (a point on its centre line) and `now`; `wall_half` is a wall's half thickness
+    /// (returns lie on its surface), `None` for a cylinder.
+    fn warning(&self, i: usize, contact: Vec2, wall_half: Option<f64>, now: usize) -> Option<usize> {
+        let first = match wall_half {
+            Some(h) => self
+                .wall_returns
+                .iter()
+                .filter(|(o, _, q)| *o == i && (*q - contact).norm() <= WALL_WARNING_RADIUS_M + h)
+                .map(|(_, s, _)| *s)
+                .min(),
+            None => self.first[i],
+        };
+        first.map(|s| now - s)
     }
 }
 
 /// The obstacle in contact with the vehicle disc at the end of a collision episode.
-fn contact(sim: &Sim, first_seen: &[Option<usize>]) -> Option<Contact> {
+fn contact(sim: &Sim, seen: &Seen) -> Option<Contact> {
     let pose = sim.pose();
     let p = pose.position();
     let i = sim.world().disc_contact(p, sim.scenario().vehicle.body_radius)?;
@@ -284,7 +324,14 @@ fn contact(sim: &Sim, first_seen: &[Option<usize>]) -> Option<Contact> {
         crate::ObstacleSpec::Cylinder { .. } => ObstacleKind::Static,
         crate::ObstacleSpec::Wall { .. } => ObstacleKind::Wall,
     };
-    let v = sim.world().shape(i).nearest_centre_point(p) - p;
+    let q = sim.world().shape(i).nearest_centre_point(p);
+    let v = q - p;
     let bearing = trinav_core::wrap_angle(v.y.atan2(v.x) - pose.yaw);
-    Some(Contact { obstacle: i, kind, bearing, warning_steps: first_seen[i].map(|s| sim.step_index() - s) })
+    let wall_half = matches!(spec, crate::ObstacleSpec::Wall { .. }).then(|| spec.radius());
+    Some(Contact {
+        obstacle: i,
+        kind,
+        bearing,
+        warning_steps: seen.warning(i, q, wall_half, sim.step_index()),
+    })
 }

@@ -30,7 +30,7 @@ pub mod world;
 pub use dynamics::{Dynamics, DynamicsKind, Setpoint, VehicleState};
 pub use episode::{
     run_episode, run_episode_with, Contact, DynamicObs, EpisodeOptions, EpisodeSummary, FinalState,
-    ObstacleKind, StepRecord,
+    ObstacleKind, StepRecord, WALL_WARNING_RADIUS_M,
 };
 pub use family::FamilyRules;
 pub use kinematic::{Kinematic, KinematicConfig, KINEMATIC_YAW_TIME_CONSTANT_S};

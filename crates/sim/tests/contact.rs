@@ -66,3 +66,25 @@ fn no_collision_no_contact() {
     assert_eq!(ep.termination, Termination::Success);
     assert!(ep.contact.is_none());
 }
+
+#[test]
+fn a_wall_across_the_path_warns_from_the_first_step() {
+    let ep = fly(r#"obstacles = [{ shape = "wall", x1 = 1.0, y1 = -1.0, x2 = 1.0, y2 = 1.0 }]"#);
+    assert_eq!(ep.termination, Termination::Collision);
+    let c = ep.contact.unwrap();
+    assert_eq!(c.kind, ObstacleKind::Wall);
+    assert_eq!(c.warning_steps, Some(ep.steps));
+}
+
+#[test]
+fn a_wall_seen_far_from_where_it_is_hit_gives_little_warning() {
+    // A diagonal wall whose end sits just left of the path at x = 1 (its 0.1 m thickness clear of y = 0): the front beam
+    // (y = 0) passes the end, the left beam returns the wall from the first step, 1 m from
+    // the end, and its returns reach the end's neighbourhood only in the last few steps.
+    let ep = fly(r#"obstacles = [{ shape = "wall", x1 = 1.0, y1 = 0.09, x2 = -0.5, y2 = 1.5 }]"#);
+    assert_eq!(ep.termination, Termination::Collision);
+    let c = ep.contact.unwrap();
+    assert_eq!(c.kind, ObstacleKind::Wall);
+    let w = c.warning_steps.expect("the left beam's returns reach the end before contact");
+    assert!(ep.steps >= 15 && w <= 5, "warning {w} of {} steps", ep.steps);
+}
