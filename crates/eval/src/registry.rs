@@ -11,6 +11,7 @@
 //! | `policy:DIR` | any checkpoint directory; append `+sshape` to wrap it in S-shape sensing |
 //! | `mpc:FILE.toml` (likewise `dwa`, `apf`, `oracle`, `goal`) | the planner with its config read from a TOML file (fields of its `*Config`; unknown or out-of-range fields are errors) |
 //! | `mpc+sshape`, `dwa:FILE.toml+sshape`, ... | a classical planner wrapped in S-shape sensing |
+//! | `NAME+shield`, `NAME+shield:FILE.toml` (any of the above, e.g. `ppo-trinav+shield`) | wrapped in the shield, a minimal-intervention safety filter on the recent range returns (beyond the paper; `ShieldConfig` defaults, or its fields read from the file) |
 //! | `NAME+fence` (any of the above, e.g. `ppo-standard+fence`, `policy:DIR+sshape+fence`) | wrapped in the geofence, which keeps it inside the scenario's workspace (beyond the paper; `GeofenceConfig` defaults) |
 
 use crate::method::MethodId;
@@ -24,7 +25,7 @@ use trinav_nav::presets::preset;
 use trinav_nav::LearnedPlanner;
 use trinav_planners::{
     Apf, ApfConfig, Dwa, DwaConfig, Geofence, GeofenceConfig, Mpc, MpcConfig, Oracle, OracleConfig, Rect,
-    SShape, SShapeConfig,
+    SShape, SShapeConfig, Shield, ShieldConfig,
 };
 use trinav_ppo::Policy;
 use trinav_sim::Scenario;
@@ -131,6 +132,8 @@ fn classical(name: &str, file: Option<&str>) -> Result<Option<Box<dyn Planner>>>
 enum MethodSpec<'a> {
     /// `NAME+fence`: the inner method kept inside the workspace (outermost wrapper).
     Fence(Box<MethodSpec<'a>>),
+    /// `NAME+shield[:FILE.toml]`: the inner method behind the safety filter.
+    Shield { inner: Box<MethodSpec<'a>>, base: &'a str, file: Option<&'a str> },
     /// `goal`, `mpc`, `dwa`, `apf`, `oracle`, with an optional `:FILE.toml` and `+sshape`.
     Classical { name: &'a str, file: Option<&'a str>, sshape: bool },
     /// A checkpoint: `policy:DIR[+sshape]`, or a shipped preset's (`ppo-standard`, ...).
@@ -141,6 +144,14 @@ impl Registry {
     fn parse<'a>(&self, method: &'a str) -> Result<MethodSpec<'a>> {
         if let Some(base) = method.strip_suffix("+fence") {
             return Ok(MethodSpec::Fence(Box::new(self.parse(base)?)));
+        }
+        if let Some((base, rest)) = method.rsplit_once("+shield") {
+            let file = match rest {
+                "" => None,
+                f if f.starts_with(':') && f.len() > 1 => Some(&f[1..]),
+                _ => bail!("`{method}`: the shield is written `NAME+shield` or `NAME+shield:FILE.toml`"),
+            };
+            return Ok(MethodSpec::Shield { inner: Box::new(self.parse(base)?), base, file });
         }
         if let Some(spec) = method.strip_prefix("policy:") {
             let (dir, sshape) = match spec.strip_suffix("+sshape") {
@@ -182,11 +193,20 @@ impl Registry {
     fn method_sources(&self, method: &str) -> Result<Sources> {
         let mut out = Sources::new();
         let mut spec = self.parse(method)?;
-        while let MethodSpec::Fence(inner) = spec {
-            spec = *inner;
-        }
+        let spec = loop {
+            match spec {
+                MethodSpec::Fence(inner) => spec = *inner,
+                MethodSpec::Shield { inner, file, .. } => {
+                    if let Some(f) = file {
+                        out.insert(format!("shield config {f}"), crate::manifest::sha256_file(Path::new(f))?);
+                    }
+                    spec = *inner;
+                }
+                other => break other,
+            }
+        };
         match spec {
-            MethodSpec::Fence(_) => unreachable!("unwrapped above"),
+            MethodSpec::Fence(_) | MethodSpec::Shield { .. } => unreachable!("unwrapped above"),
             MethodSpec::Classical { file: None, .. } => {}
             MethodSpec::Classical { file: Some(f), .. } => {
                 out.insert(format!("config {f}"), crate::manifest::sha256_file(Path::new(f))?);
@@ -207,6 +227,12 @@ impl Registry {
                     Geofence::new(GeofenceConfig::default(), ws, inner)
                         .with_context(|| format!("method `{method}`"))?,
                 )
+            }
+            MethodSpec::Shield { inner, base, file } => {
+                let inner = self.build(base, inner, scenario)?;
+                let cfg =
+                    planner_config::<ShieldConfig>(*file).with_context(|| format!("method `{method}`"))?;
+                Box::new(Shield::new(cfg, inner).with_context(|| format!("method `{method}`"))?)
             }
             MethodSpec::Classical { name, file, sshape } => {
                 let p = classical(name, *file)?.expect("parse admits only classical names here");
@@ -295,6 +321,30 @@ mod tests {
         let learned = r.make("ppo-standard", &sc).unwrap().name();
         assert_eq!(r.make("ppo-standard+fence", &sc).unwrap().name(), format!("{learned}+fence"));
         assert!(r.make("bogus+fence", &sc).is_err());
+    }
+
+    #[test]
+    fn shield_wraps_any_method_and_reads_its_config() {
+        let r = Registry::new(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../policies"));
+        let sc = world();
+        assert_eq!(r.make("mpc+shield", &sc).unwrap().name(), "mpc+shield");
+        assert_eq!(r.make("goal+shield+fence", &sc).unwrap().name(), "goal+shield+fence");
+        let learned = r.make("ppo-trinav", &sc).unwrap().name();
+        assert_eq!(r.make("ppo-trinav+shield", &sc).unwrap().name(), format!("{learned}+shield"));
+        // The blind goal planner flies into the dense 5 x 5 world's obstacles; the shield
+        // changes its commands, and a config file changes them again.
+        let wide = file("shield-wide.toml", "clearance_m = 0.4\n");
+        assert_ne!(commands("goal+shield"), commands("goal"));
+        assert_ne!(commands(&format!("goal+shield:{wide}")), commands("goal+shield"));
+        let bad = file("shield-bad.toml", "clearance_m = 9.0\n");
+        let e = format!("{:#}", r.make(&format!("goal+shield:{bad}"), &sc).err().unwrap());
+        assert!(e.contains("shield.clearance_m"), "{e}");
+        let e = format!("{:#}", r.make("goal+shieldx", &sc).err().unwrap());
+        assert!(e.contains("NAME+shield:FILE.toml"), "{e}");
+        assert!(r.make("bogus+shield", &sc).is_err());
+        // The manifest records the shield's config file.
+        let sources = r.method_sources(&format!("goal+shield:{wide}")).unwrap();
+        assert!(sources.keys().any(|k| k.contains("shield config")), "{sources:?}");
     }
 
     #[test]

@@ -11,6 +11,8 @@
 //! - [`Oracle`] — sees every obstacle's true shape and motion (an upper bound).
 //! - [`SShape`] — the paper's S-shape active-sensing wrapper around any planner.
 //! - [`Geofence`] — keeps any planner inside the workspace (beyond the paper).
+//! - [`Shield`] — a minimal-intervention safety filter on the range-derived points around
+//!   any planner (beyond the paper).
 //!
 //! Only [`Oracle`] reads [`trinav_core::PlannerInput::oracle`]. See `docs/planners.md` for
 //! each planner's model, cost and parameters.
@@ -23,6 +25,7 @@ pub mod hit_memory;
 pub mod mpc;
 pub mod oracle;
 pub mod s_shape;
+pub mod shield;
 mod unicycle;
 
 pub use apf::{Apf, ApfConfig};
@@ -32,3 +35,4 @@ pub use hit_memory::{HitMemory, HitMemoryConfig, HitPoint};
 pub use mpc::{Mpc, MpcConfig, MpcStats};
 pub use oracle::{Oracle, OracleConfig};
 pub use s_shape::{SShape, SShapeConfig};
+pub use shield::{Shield, ShieldConfig};
