@@ -7,14 +7,16 @@
 //! every sparse planner knows, nothing more: the recent range returns, the pose and the
 //! target.
 //!
-//! Each return is taken as a piece of surface. A return that follows one of the same beam
-//! in the previous step by at most `join_m` continues that surface: the segment between
-//! the two, prolonged by `surface_extent_m` beyond the new one (a beam sweeping a wall
-//! traces it, and the prolongation is where the sweep goes next). Any other return is a
-//! segment through the returned point, perpendicular to the beam, `surface_extent_m` to
-//! either side. Isolated points are what the classical planners use; but a wall met
-//! head-on returns one point per step, and a turn that clears those points runs into the
-//! rest of the wall. A command `c` is *safe* when, after flying it for one control period, at
+//! Each return is remembered as an isolated point, as the classical planners use them,
+//! for `memory_s`. Optionally (`surface_extent_m`, `join_m`) a return is taken as a piece
+//! of surface: one that follows a return of the same beam in the previous step by at most
+//! `join_m` continues it (the segment between the two, prolonged by `surface_extent_m`),
+//! any other is a segment through the point perpendicular to its beam. That keeps off a
+//! wall met head-on, whose single returns a turn clears only to run into the rest of it,
+//! but on the validation layouts it costs more in clutter than it gains
+//! (docs/planners.md), so the default is points.
+//!
+//! A command `c` is *safe* when, after flying it for one control period, at
 //! least one of three escapes (holding `c`, a full left turn, a full right turn),
 //! predicted for `lookahead_s` under the yaw-rate lag, keeps at least `clearance_m` from
 //! every remembered surface (a prediction that reaches the target's capture disc first
@@ -44,10 +46,10 @@ pub struct ShieldConfig {
     pub clearance_m: f64,
     /// How far a surface is assumed to go on beyond a return: to either side of an isolated
     /// one, perpendicular to its beam, or ahead of one that continues the beam's previous
-    /// return (m, in [0, 2], default 0.3; 0 = isolated points, as the classical planners).
+    /// return (m, in [0, 2], default 0: isolated points, as the classical planners).
     pub surface_extent_m: f64,
     /// Largest distance between a beam's returns in consecutive steps that are taken as
-    /// one surface (m, in [0, 2], default 0.3; 0 = never joined).
+    /// one surface (m, in [0, 2], default 0: never joined).
     pub join_m: f64,
     /// How long each escape is predicted (s, in [0.1, 10], default 1.5: a 90 degree turn
     /// at 1 rad/s with the yaw lag).
@@ -60,10 +62,13 @@ pub struct ShieldConfig {
     pub yaw_lag_s: f64,
     /// Capture radius of the target (m, in (0, 5], default 0.1 as SPEC 5).
     pub capture_m: f64,
-    /// How long a return is remembered (s, in [0, 60], default 1: long enough to keep a
-    /// wall the side beam passed, short enough that a moving obstacle leaves no long trail).
+    /// How long a return is remembered (s, in [0, 60], default 20: a wall or post passed
+    /// long ago is still there when the flight turns back to it; on the validation layouts
+    /// 1 s, 5 s, 10 s and 20 s give 67.8, 70.8, 71.9 and 72.2 % over the five suites, and
+    /// longer gives nothing more).
     pub memory_s: f64,
-    /// Upper bound on the returns remembered, oldest dropped first (in [1, 4096], default 64).
+    /// Upper bound on the returns remembered, oldest dropped first (in [1, 4096], default
+    /// 1024: the three beams' returns of 20 s at 10 Hz are 600).
     pub max_returns: usize,
 }
 
@@ -71,14 +76,14 @@ impl Default for ShieldConfig {
     fn default() -> Self {
         Self {
             clearance_m: 0.2,
-            surface_extent_m: 0.3,
-            join_m: 0.3,
+            surface_extent_m: 0.0,
+            join_m: 0.0,
             lookahead_s: 1.5,
             candidates: 21,
             yaw_lag_s: 0.23,
             capture_m: 0.1,
-            memory_s: 1.0,
-            max_returns: 64,
+            memory_s: 20.0,
+            max_returns: 1024,
         }
     }
 }
@@ -116,12 +121,26 @@ struct Surface {
     t: f64,
 }
 
+impl Surface {
+    /// Squared distance from (x, y) to the segment.
+    fn distance2(&self, x: f64, y: f64) -> f64 {
+        let (ex, ey) = (self.b.x - self.a.x, self.b.y - self.a.y);
+        let (dx, dy) = (x - self.a.x, y - self.a.y);
+        let len2 = ex * ex + ey * ey;
+        let f = if len2 > 0.0 { ((dx * ex + dy * ey) / len2).clamp(0.0, 1.0) } else { 0.0 };
+        (dx - f * ex).powi(2) + (dy - f * ey).powi(2)
+    }
+}
+
 /// Safety filter around any planner; see the module documentation.
 #[derive(Debug, Clone)]
 pub struct Shield<P: Planner> {
     cfg: ShieldConfig,
     inner: P,
     surfaces: Vec<Surface>,
+    /// The surfaces a prediction from the current pose can come within the clearance of
+    /// (the rest cannot change any decision, so the rollouts skip them).
+    near: Vec<Surface>,
     /// Each beam's return in the previous step (world frame), if it had one.
     previous: Vec<Option<Vec2>>,
     last_t: f64,
@@ -139,6 +158,7 @@ impl<P: Planner> Shield<P> {
             cfg,
             inner,
             surfaces: Vec::with_capacity(cfg.max_returns + 8),
+            near: Vec::with_capacity(cfg.max_returns + 8),
             previous: Vec::new(),
             last_t: f64::NEG_INFINITY,
             overrides: 0,
@@ -208,18 +228,21 @@ impl<P: Planner> Shield<P> {
         }
     }
 
-    /// Smallest squared distance from (x, y) to a remembered surface.
+    /// Smallest squared distance from (x, y) to a surface near the vehicle.
     fn nearest2(&self, x: f64, y: f64) -> f64 {
-        self.surfaces
-            .iter()
-            .map(|s| {
-                let (ex, ey) = (s.b.x - s.a.x, s.b.y - s.a.y);
-                let (dx, dy) = (x - s.a.x, y - s.a.y);
-                let len2 = ex * ex + ey * ey;
-                let f = if len2 > 0.0 { ((dx * ex + dy * ey) / len2).clamp(0.0, 1.0) } else { 0.0 };
-                (dx - f * ex).powi(2) + (dy - f * ey).powi(2)
-            })
-            .fold(f64::INFINITY, f64::min)
+        self.near.iter().map(|s| s.distance2(x, y)).fold(f64::INFINITY, f64::min)
+    }
+
+    /// Keeps in `near` the surfaces within reach of any prediction: the path of one
+    /// period plus the look-ahead at the commanded speed, plus the clearance. A surface
+    /// farther than that is farther than the clearance from every predicted position, so
+    /// it can neither make an escape unsafe nor be the nearest of an unsafe one.
+    fn select_near(&mut self, input: &PlannerInput<'_>) {
+        let steps = (self.cfg.lookahead_s / input.dt).ceil().max(1.0);
+        let reach = input.speed.abs() * input.dt * (steps + 1.0) + self.cfg.clearance_m + 1e-9;
+        let (x, y) = (input.pose.x, input.pose.y);
+        self.near.clear();
+        self.near.extend(self.surfaces.iter().filter(|s| s.distance2(x, y) <= reach * reach));
     }
 
     /// The clearance `first` leaves: fly it for one period, then the best of holding it, a
@@ -266,6 +289,7 @@ impl<P: Planner> Planner for Shield<P> {
 
     fn reset(&mut self) {
         self.surfaces.clear();
+        self.near.clear();
         self.previous.clear();
         self.last_t = f64::NEG_INFINITY;
         self.overrides = 0;
@@ -277,9 +301,10 @@ impl<P: Planner> Planner for Shield<P> {
     fn plan(&mut self, input: &PlannerInput<'_>) -> f64 {
         let r = self.inner.plan(input);
         self.remember(input);
+        self.select_near(input);
         // A non-finite inner command is passed on as it is: the simulator (or the flight
         // link) refuses it with an error naming the planner, instead of the shield hiding it.
-        let keep = !r.is_finite() || self.surfaces.is_empty() || {
+        let keep = !r.is_finite() || self.near.is_empty() || {
             let first = r.clamp(input.r_min, input.r_max);
             self.escape_clearance(input, first) >= self.cfg.clearance_m
         };
@@ -412,14 +437,16 @@ mod tests {
 
     #[test]
     fn the_override_is_the_safe_command_nearest_the_inner_one() {
-        // A wall 0.8 m ahead: holding straight runs into it, but a moderate turn does not
-        // need to be a full one.
+        // A return 0.6 m ahead: after one more step straight no turn clears it by 0.2 m,
+        // but the turn that does need not be a full one (0.65 m ahead holding is still
+        // safe; 0.55 m ahead only a full turn is).
         let b = Beam::default_three();
-        let ahead = reading(Some(0.8), None, None);
+        let ahead = reading(Some(0.6), None, None);
         let inp = input(0.0, Pose2::new(0.0, 0.0, 0.0), &ahead, &b);
         let mut s = Shield::new(ShieldConfig::default(), Constant(0.0)).unwrap();
         let r = s.plan(&inp);
-        assert!(s.last_was_override(), "holding straight at a wall 0.8 m ahead was let through");
+        assert!(s.last_was_override(), "holding straight at a return 0.6 m ahead was let through");
+        assert!(r.abs() < 1.0, "a full turn {r} where a smaller one is safe");
         s.last_command = 0.0;
         assert!(s.escape_clearance(&inp, r) >= 0.2);
         for i in 0..21 {
@@ -431,10 +458,11 @@ mod tests {
     }
 
     #[test]
-    fn a_wall_met_head_on_is_turned_from_in_time() {
-        // Flying straight at a wall along x = 1.2 with an inner planner that holds 0: the
-        // shielded vehicle, simulated with the prediction's own model, never comes within
-        // the body radius (0.07 m) of the wall, where isolated points (extent 0) let it in.
+    fn surfaces_keep_off_a_wall_met_head_on_where_points_do_not() {
+        // Flying straight at a wall along x = 1.2 with an inner planner that holds 0: with
+        // returns taken as surfaces the shielded vehicle, simulated with the prediction's own
+        // model, never comes within the body radius (0.07 m) of the wall; with isolated
+        // points (the default) a turn that clears them runs into the rest of the wall.
         let b = Beam::default_three();
         let fly = |cfg: ShieldConfig| {
             let mut s = Shield::new(cfg, Constant(0.0)).unwrap();
@@ -457,10 +485,11 @@ mod tests {
             }
             (closest, s.overrides())
         };
-        let (closest, overrides) = fly(ShieldConfig::default());
+        let (closest, overrides) =
+            fly(ShieldConfig { surface_extent_m: 0.3, join_m: 0.3, ..Default::default() });
         assert!(overrides > 0);
         assert!(closest > 0.07, "came within {closest} m of the wall");
-        let (points_only, _) = fly(ShieldConfig { surface_extent_m: 0.0, join_m: 0.0, ..Default::default() });
+        let (points_only, _) = fly(ShieldConfig::default());
         assert!(
             points_only < 0.07,
             "isolated points kept {points_only} m: the test no longer tells them apart"
@@ -472,7 +501,8 @@ mod tests {
         let b = Beam::default_three();
         let close = reading(None, Some(0.1), None);
         let none = reading(None, None, None);
-        let mut s = Shield::new(ShieldConfig::default(), Constant(1.0)).unwrap();
+        let cfg = ShieldConfig { memory_s: 1.0, ..Default::default() };
+        let mut s = Shield::new(cfg, Constant(1.0)).unwrap();
         s.plan(&input(0.0, Pose2::new(0.0, 0.0, 0.0), &close, &b));
         assert_eq!(s.overrides(), 1);
         // Still remembered 0.5 s later (memory 1 s), gone after 1.1 s.
