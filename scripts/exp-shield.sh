@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# Experiment: the shield (`NAME+shield`, docs/planners.md) around the shipped `ppo-trinav`.
+# 1. Validation sweep: each shield setting below (written to OUT/sweep/NAME.toml) flown
+#    behind `ppo-trinav` on the validation layouts (1000-1047 x 4 targets) of the paper
+#    suite and the four families, the six congested cells each (1,152 episodes per suite),
+#    beside `ppo-trinav` alone; prints mean success per suite and over the five.
+# 2. Test: the default shield behind `ppo-trinav` and behind the blind goal planner, and
+#    `ppo-trinav+shield+fence`, on the paper suite's test layouts (96 x 4 targets per cell)
+#    and the families' (24 x 4, with `mixed`), the tables of docs/training.md ("A safety
+#    filter around the policy").
+#
+# usage: scripts/exp-shield.sh OUT_DIR. TRINAV (default target/release/trinav) names the binary.
+set -euo pipefail
+out=$1
+bin=${TRINAV:-target/release/trinav}
+suites=(paper forest walls arena traffic)
+mkdir -p "$out/sweep"
+# name: memory_s clearance_m lookahead_s surface_extent_m join_m max_returns
+settings=(
+  "m1-c0.15 1 0.15 1.5 0 0 64" "m1-c0.2 1 0.2 1.5 0 0 64" "m1-c0.3 1 0.3 1.5 0 0 64"
+  "m5-c0.15 5 0.15 1.5 0 0 64" "m5-c0.2 5 0.2 1.5 0 0 64" "m5-c0.25 5 0.25 1.5 0 0 64" "m5-c0.3 5 0.3 1.5 0 0 64"
+  "m5-c0.2-l1 5 0.2 1.0 0 0 64" "m5-c0.2-l2.5 5 0.2 2.5 0 0 64" "m5-c0.2-e0.1 5 0.2 1.5 0.1 0 64"
+  "m5-c0.2-r256 5 0.2 1.5 0 0 256"
+  "m10-c0.15 10 0.15 1.5 0 0 256" "m10-c0.2 10 0.2 1.5 0 0 256" "m10-c0.25 10 0.25 1.5 0 0 256"
+  "m20-c0.15 20 0.15 1.5 0 0 1024" "m20-c0.2 20 0.2 1.5 0 0 1024" "m30-c0.2 30 0.2 1.5 0 0 2048"
+  "m60-c0.2 60 0.2 1.5 0 0 4096"
+)
+methods=ppo-trinav
+for s in "${settings[@]}"; do
+  read -r name mem cl la ext join ret <<< "$s"
+  f="$out/sweep/$name.toml"
+  printf 'memory_s = %s\nclearance_m = %s\nlookahead_s = %s\nsurface_extent_m = %s\njoin_m = %s\nmax_returns = %s\n' \
+    "$mem" "$cl" "$la" "$ext" "$join" "$ret" > "$f"
+  methods+=",ppo-trinav+shield:$f"
+done
+for suite in "${suites[@]}"; do
+  "$bin" eval --suite "$suite" --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
+    --methods "$methods" --out "$out/validation-$suite" --restart --quiet > /dev/null
+done
+echo "validation success % (${suites[*]}, mean)"
+for suite in "${suites[@]}"; do
+  awk -F, -v s="$suite" 'NR > 1 { r[$1] += $6; n[$1]++ } END { for (m in r) printf "%s %s %.4f\n", m, s, r[m] / n[m] }' \
+    "$out/validation-$suite/summary.csv"
+done | awk '{ v[$1] = v[$1] sprintf(" %5.1f", 100 * $3); t[$1] += 100 * $3 } END { for (m in v) printf "%s%s  mean %.2f\n", m, v[m], t[m] / 5 }' |
+  sort -k7,7nr
+"$bin" eval --suite paper --sizes 5,20 --levels low,moderate,high --layouts 96 \
+  --methods ppo-trinav+shield,goal+shield,ppo-trinav+shield+fence --out "$out/test-paper" --restart --quiet > /dev/null
+for f in forest walls arena traffic mixed; do
+  "$bin" eval --suite "$f" --sizes 5,20 --levels low,moderate,high --layouts 24 \
+    --methods ppo-trinav+shield,goal+shield --out "$out/test-$f" --restart --quiet > /dev/null
+done
+echo "test success % (size level: per method)"
+for f in paper forest walls arena traffic mixed; do
+  echo "== $f"
+  awk -F, 'NR > 1 { printf "%s %s %s %.1f\n", $1, $2, $3, 100 * $6 }' "$out/test-$f/summary.csv"
+done
