@@ -13,6 +13,8 @@
 # offset by 2^32), beside the shipped policy (the S-shape presets, paper-enhanced and
 # paper-nomap-sshape, fly with S-shape). Prints each candidate's mean validation success.
 #
+# A variant whose environment config has a [shield] table is flown behind the shield.
+#
 # usage: scripts/exp-imitation.sh OUT_DIR "SEEDS" VARIANT... (e.g. runs/exp-imitation "1 2 3 4"
 #        paper-standard:oracle:imitate paper-nomap:seen:handover). TRINAV (default target/release/trinav)
 #        names the binary; JOBS (default 2) the trainings run side by side; STEPS (default
@@ -50,6 +52,9 @@ for v in "$@"; do
   # The presets whose policies fly with S-shape (as their ppo-* method does).
   sfx=""
   case $p in paper-enhanced|paper-nomap-sshape) sfx="+sshape" ;; esac
+  # A policy trained behind the shield flies behind it (with the same settings: the
+  # experiment configs use the defaults, `[shield]` with no fields).
+  grep -q '^\[shield\]' "configs/exp/$p-teacher-$k.toml" && sfx+="+shield"
   for s in "${seeds[@]}"; do
     ck="$out/$p-$k-$c-s$s/checkpoints"
     # The first periodic checkpoint at or after half the budget (checkpoints fall on whole updates).

@@ -185,6 +185,11 @@ pub struct NavEnvConfig {
     /// start). Needs `world.kind = "suite"` or `"mix"`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub density_curriculum: Option<DensityCurriculum>,
+    /// The shield's safety filter applied to the policy's commands inside the environment,
+    /// after S-shape (beyond the paper; default none). A policy trained with it is meant to
+    /// fly behind it (`policy:DIR+shield` with the same settings).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shield: Option<trinav_planners::ShieldConfig>,
 }
 
 /// Opens the training cells' congestion levels one at a time: with the n distinct levels
@@ -241,6 +246,7 @@ impl Default for NavEnvConfig {
             previous_command: false,
             privileged_critic: false,
             density_curriculum: None,
+            shield: None,
         }
     }
 }
@@ -255,6 +261,9 @@ impl NavEnvConfig {
             s.validate().map_err(|e| e.within("sshape"))?;
         }
         self.randomization.validate()?;
+        if let Some(s) = &self.shield {
+            s.validate()?;
+        }
         if let Some(t) = &self.teacher {
             t.validate()?;
         }

@@ -24,6 +24,8 @@ pub struct NavEnv {
     r_max: f64,
     last_outcome: Option<Termination>,
     teacher: Option<Teacher>,
+    /// The safety filter on the policy's commands (`NavEnvConfig::shield`).
+    shield: Option<trinav_planners::SafetyFilter>,
     /// The cells the density curriculum has open (None: every cell; the default, and
     /// what an env the trainer never tells its progress keeps).
     open_cells: Option<Vec<(trinav_sim::SuiteSize, trinav_sim::Level)>>,
@@ -49,8 +51,10 @@ impl NavEnv {
         .with_range_history(cfg.range_history)
         .with_previous_command(cfg.previous_command, crate::learned::PREVIOUS_COMMAND_SCALE);
         let teacher = cfg.teacher.as_ref().map(Teacher::new).transpose()?;
+        let shield = cfg.shield.map(trinav_planners::SafetyFilter::new).transpose()?;
         Ok(Self {
             teacher,
+            shield,
             obs_len: observer.obs_len(),
             observer,
             r_min: probe.vehicle.r_min,
@@ -220,6 +224,9 @@ impl Env for NavEnv {
         if let Some(t) = &mut self.teacher {
             t.reset(&sim);
         }
+        if let Some(f) = &mut self.shield {
+            f.reset();
+        }
         self.sim = Some(sim);
     }
 
@@ -230,6 +237,9 @@ impl Env for NavEnv {
             if r.abs() < s.epsilon {
                 r = s.sweep(sim.time(), self.r_min, self.r_max);
             }
+        }
+        if let Some(f) = &mut self.shield {
+            r = f.filter(&sim.planner_input(), r);
         }
         let report = sim.step(r).expect("a clipped finite action is always accepted");
         self.observer.set_last_command(r.clamp(self.r_min, self.r_max));

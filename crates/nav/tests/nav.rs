@@ -585,3 +585,48 @@ fn density_curriculum_opens_the_levels_in_order_and_only_in_training() {
     let paper = NavEnvConfig { world: trinav_nav::WorldDistribution::PaperTraining, ..cfg };
     assert_eq!(NavEnv::new(paper).err().unwrap().field, "density_curriculum");
 }
+
+#[test]
+fn the_shield_in_the_environment_keeps_a_straight_flyer_off_what_it_sees() {
+    use trinav_sim::{Level, Suite, SuiteSize};
+    let cfg = NavEnvConfig {
+        world: trinav_nav::WorldDistribution::Suite {
+            suite: Suite::Paper,
+            cells: vec![(SuiteSize::S20, Level::High)],
+        },
+        use_map: false,
+        ..Default::default()
+    };
+    // A policy that always flies straight, over the same 40 training worlds: collisions
+    // without the shield, with it; and the shielded episodes are deterministic.
+    let collisions = |cfg: &NavEnvConfig| {
+        let mut env = NavEnv::new(cfg.clone()).unwrap();
+        let mut obs = vec![0.0f32; env.obs_dim()];
+        let mut rewards = Vec::new();
+        let mut hits = 0;
+        for seed in 0..40 {
+            env.reset(seed, &mut obs);
+            loop {
+                let s = env.step(&[0.0], &mut obs);
+                rewards.push(s.reward);
+                if s.terminated || s.truncated {
+                    hits += usize::from(
+                        env.sim().unwrap().termination() == Some(trinav_sim::Termination::Collision),
+                    );
+                    break;
+                }
+            }
+        }
+        (hits, rewards)
+    };
+    let shielded = NavEnvConfig { shield: Some(Default::default()), ..cfg.clone() };
+    let (plain, _) = collisions(&cfg);
+    let (with, rewards) = collisions(&shielded);
+    // Not all: movers and posts returned too late still hit it (17 of 40 against 23).
+    assert!(4 * with <= 3 * plain, "collisions: {with} with the shield, {plain} without");
+    assert_eq!(collisions(&shielded).1, rewards);
+    // A bad setting names the field.
+    let bad = trinav_planners::ShieldConfig { clearance_m: -1.0, ..Default::default() };
+    let e = NavEnv::new(NavEnvConfig { shield: Some(bad), ..cfg }).err().unwrap();
+    assert_eq!(e.field, "shield.clearance_m");
+}

@@ -35,4 +35,4 @@ pub use hit_memory::{HitMemory, HitMemoryConfig, HitPoint};
 pub use mpc::{Mpc, MpcConfig, MpcStats};
 pub use oracle::{Oracle, OracleConfig};
 pub use s_shape::{SShape, SShapeConfig};
-pub use shield::{Shield, ShieldConfig};
+pub use shield::{SafetyFilter, Shield, ShieldConfig};

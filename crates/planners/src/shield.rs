@@ -132,11 +132,12 @@ impl Surface {
     }
 }
 
-/// Safety filter around any planner; see the module documentation.
+/// The shield's filter on its own: it takes a command and the step's input and returns
+/// the command to send (a training environment applies it to a policy's actions, as the
+/// [`Shield`] wrapper does to a planner's). See the module documentation.
 #[derive(Debug, Clone)]
-pub struct Shield<P: Planner> {
+pub struct SafetyFilter {
     cfg: ShieldConfig,
-    inner: P,
     surfaces: Vec<Surface>,
     /// The surfaces a prediction from the current pose can come within the clearance of
     /// (the rest cannot change any decision, so the rollouts skip them).
@@ -150,13 +151,12 @@ pub struct Shield<P: Planner> {
     last_command: f64,
 }
 
-impl<P: Planner> Shield<P> {
-    /// Wraps `inner`, after validating `cfg`.
-    pub fn new(cfg: ShieldConfig, inner: P) -> Result<Self, ConfigError> {
+impl SafetyFilter {
+    /// A filter with nothing remembered, after validating `cfg`.
+    pub fn new(cfg: ShieldConfig) -> Result<Self, ConfigError> {
         cfg.validate()?;
         Ok(Self {
             cfg,
-            inner,
             surfaces: Vec::with_capacity(cfg.max_returns + 8),
             near: Vec::with_capacity(cfg.max_returns + 8),
             previous: Vec::new(),
@@ -167,17 +167,12 @@ impl<P: Planner> Shield<P> {
         })
     }
 
-    /// The wrapped planner.
-    pub fn inner(&self) -> &P {
-        &self.inner
-    }
-
     /// The configuration.
     pub fn config(&self) -> &ShieldConfig {
         &self.cfg
     }
 
-    /// Whether the last command was the shield's (true) or the inner planner's (false).
+    /// Whether the last command was the filter's (true) or the one it was given (false).
     pub fn last_was_override(&self) -> bool {
         self.last_was_override
     }
@@ -185,6 +180,67 @@ impl<P: Planner> Shield<P> {
     /// Steps overridden since the last reset.
     pub fn overrides(&self) -> usize {
         self.overrides
+    }
+
+    /// Forgets every return and the counts; call before each episode.
+    pub fn reset(&mut self) {
+        self.surfaces.clear();
+        self.near.clear();
+        self.previous.clear();
+        self.last_t = f64::NEG_INFINITY;
+        self.overrides = 0;
+        self.last_was_override = false;
+        self.last_command = 0.0;
+    }
+
+    /// The command to send for this step, given the command `r` proposed for it and the
+    /// step's input (its readings are remembered).
+    pub fn filter(&mut self, input: &PlannerInput<'_>, r: f64) -> f64 {
+        self.remember(input);
+        self.select_near(input);
+        // A non-finite command is passed on as it is: the simulator (or the flight link)
+        // refuses it with an error naming the planner, instead of the filter hiding it.
+        let keep = !r.is_finite() || self.near.is_empty() || {
+            let first = r.clamp(input.r_min, input.r_max);
+            self.escape_clearance(input, first) >= self.cfg.clearance_m
+        };
+        let out = if keep {
+            self.last_was_override = false;
+            r
+        } else {
+            self.overrides += 1;
+            self.last_was_override = true;
+            self.override_command(input, r)
+        };
+        self.last_command = out;
+        out
+    }
+
+    /// Of the candidate yaw rates, the safe one nearest to `r` (ties: more clearance), else
+    /// the one whose best escape keeps the most clearance.
+    fn override_command(&self, input: &PlannerInput<'_>, r: f64) -> f64 {
+        let n = self.cfg.candidates;
+        let span = input.r_max - input.r_min;
+        // (clearance, command)
+        let mut nearest_safe: Option<(f64, f64)> = None;
+        let mut clearest = (f64::NEG_INFINITY, r.clamp(input.r_min, input.r_max));
+        for i in 0..n {
+            let c = input.r_min + span * i as f64 / (n - 1) as f64;
+            let e = self.escape_clearance(input, c);
+            if e > clearest.0 {
+                clearest = (e, c);
+            }
+            if e >= self.cfg.clearance_m {
+                let better = nearest_safe.is_none_or(|(be, bc)| {
+                    let (d, bd) = ((c - r).abs(), (bc - r).abs());
+                    d < bd - 1e-12 || (d <= bd + 1e-12 && e > be)
+                });
+                if better {
+                    nearest_safe = Some((e, c));
+                }
+            }
+        }
+        nearest_safe.unwrap_or(clearest).1
     }
 
     /// Adds this step's returns and forgets those older than the memory (a time that goes
@@ -282,63 +338,53 @@ impl<P: Planner> Shield<P> {
     }
 }
 
+/// Safety filter around any planner; see the module documentation.
+#[derive(Debug, Clone)]
+pub struct Shield<P: Planner> {
+    inner: P,
+    filter: SafetyFilter,
+}
+
+impl<P: Planner> Shield<P> {
+    /// Wraps `inner`, after validating `cfg`.
+    pub fn new(cfg: ShieldConfig, inner: P) -> Result<Self, ConfigError> {
+        Ok(Self { inner, filter: SafetyFilter::new(cfg)? })
+    }
+
+    /// The wrapped planner.
+    pub fn inner(&self) -> &P {
+        &self.inner
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &ShieldConfig {
+        self.filter.config()
+    }
+
+    /// Whether the last command was the shield's (true) or the inner planner's (false).
+    pub fn last_was_override(&self) -> bool {
+        self.filter.last_was_override()
+    }
+
+    /// Steps overridden since the last reset.
+    pub fn overrides(&self) -> usize {
+        self.filter.overrides()
+    }
+}
+
 impl<P: Planner> Planner for Shield<P> {
     fn name(&self) -> String {
         format!("{}+shield", self.inner.name())
     }
 
     fn reset(&mut self) {
-        self.surfaces.clear();
-        self.near.clear();
-        self.previous.clear();
-        self.last_t = f64::NEG_INFINITY;
-        self.overrides = 0;
-        self.last_was_override = false;
-        self.last_command = 0.0;
+        self.filter.reset();
         self.inner.reset();
     }
 
     fn plan(&mut self, input: &PlannerInput<'_>) -> f64 {
         let r = self.inner.plan(input);
-        self.remember(input);
-        self.select_near(input);
-        // A non-finite inner command is passed on as it is: the simulator (or the flight
-        // link) refuses it with an error naming the planner, instead of the shield hiding it.
-        let keep = !r.is_finite() || self.near.is_empty() || {
-            let first = r.clamp(input.r_min, input.r_max);
-            self.escape_clearance(input, first) >= self.cfg.clearance_m
-        };
-        let out = if keep {
-            self.last_was_override = false;
-            r
-        } else {
-            let n = self.cfg.candidates;
-            let span = input.r_max - input.r_min;
-            // (clearance, command): the safe command nearest the inner one, else the clearest.
-            let mut nearest_safe: Option<(f64, f64)> = None;
-            let mut clearest = (f64::NEG_INFINITY, r.clamp(input.r_min, input.r_max));
-            for i in 0..n {
-                let c = input.r_min + span * i as f64 / (n - 1) as f64;
-                let e = self.escape_clearance(input, c);
-                if e > clearest.0 {
-                    clearest = (e, c);
-                }
-                if e >= self.cfg.clearance_m {
-                    let better = nearest_safe.is_none_or(|(be, bc)| {
-                        let (d, bd) = ((c - r).abs(), (bc - r).abs());
-                        d < bd - 1e-12 || (d <= bd + 1e-12 && e > be)
-                    });
-                    if better {
-                        nearest_safe = Some((e, c));
-                    }
-                }
-            }
-            self.overrides += 1;
-            self.last_was_override = true;
-            nearest_safe.unwrap_or(clearest).1
-        };
-        self.last_command = out;
-        out
+        self.filter.filter(input, r)
     }
 }
 
@@ -447,12 +493,15 @@ mod tests {
         let r = s.plan(&inp);
         assert!(s.last_was_override(), "holding straight at a return 0.6 m ahead was let through");
         assert!(r.abs() < 1.0, "a full turn {r} where a smaller one is safe");
-        s.last_command = 0.0;
-        assert!(s.escape_clearance(&inp, r) >= 0.2);
+        s.filter.last_command = 0.0;
+        assert!(s.filter.escape_clearance(&inp, r) >= 0.2);
         for i in 0..21 {
             let c = -1.0 + 0.1 * i as f64;
             if (c - 0.0).abs() < r.abs() - 1e-9 {
-                assert!(s.escape_clearance(&inp, c) < 0.2, "candidate {c} was safe and nearer than {r}");
+                assert!(
+                    s.filter.escape_clearance(&inp, c) < 0.2,
+                    "candidate {c} was safe and nearer than {r}"
+                );
             }
         }
     }
