@@ -17,5 +17,5 @@ pub use angle::wrap_angle;
 pub use beam::{Beam, RangeReading};
 pub use error::ConfigError;
 pub use geometry::{Circle, Segment, Shape, Vec2};
-pub use planner::{GoalPlanner, GoalPlannerConfig, Planner, PlannerInput, WorldOracle};
+pub use planner::{ConstantPlanner, GoalPlanner, GoalPlannerConfig, Planner, PlannerInput, WorldOracle};
 pub use pose::Pose2;

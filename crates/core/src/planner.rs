@@ -55,6 +55,20 @@ pub trait Planner: Send {
     fn plan(&mut self, input: &PlannerInput<'_>) -> f64;
 }
 
+/// Commands the same yaw rate at every step, blind: the reference for what a wrapper (the
+/// shield, the geofence, S-shape) does on its own, and for open-loop runs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ConstantPlanner(pub f64);
+
+impl Planner for ConstantPlanner {
+    fn name(&self) -> String {
+        format!("constant({})", self.0)
+    }
+    fn plan(&mut self, _: &PlannerInput<'_>) -> f64 {
+        self.0
+    }
+}
+
 impl<P: Planner + ?Sized> Planner for Box<P> {
     fn name(&self) -> String {
         (**self).name()

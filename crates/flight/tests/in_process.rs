@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
-use trinav_core::{Planner, PlannerInput};
+use trinav_core::{ConstantPlanner, Planner};
 use trinav_flight::{
     fly, EndReason, FaultConfig, FlightConfig, FlightError, FlightSummary, InProcessLink, Mission,
     SimVehicle, SitlConfig, VehicleReport,
@@ -14,17 +14,6 @@ use trinav_sim::Scenario;
 
 fn lab(name: &str) -> Scenario {
     Scenario::load(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/lab").join(name)).unwrap()
-}
-
-/// Turns at a constant rate, blind: for the geofence.
-struct Circler(f64);
-impl Planner for Circler {
-    fn name(&self) -> String {
-        "circler".into()
-    }
-    fn plan(&mut self, _: &PlannerInput<'_>) -> f64 {
-        self.0
-    }
 }
 
 /// One flight per lab scenario: the target MPC reaches in the simulator (docs/flight.md
@@ -137,7 +126,7 @@ fn a_beam_stuck_at_no_return_ends_in_a_landing() {
 #[test]
 fn a_geofence_breach_ends_in_a_landing_inside_the_room() {
     let sc = lab("empty.toml");
-    let r = flight(&sc, 0, quiet(), Box::new(Circler(0.6)), None, None).unwrap();
+    let r = flight(&sc, 0, quiet(), Box::new(ConstantPlanner(0.6)), None, None).unwrap();
     assert_eq!(r.summary.end_reason, EndReason::Geofence, "{}", r.summary.detail);
     assert_safe_landing(&r);
 }

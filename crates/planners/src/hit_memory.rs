@@ -122,24 +122,8 @@ impl HitMemory {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::input;
     use trinav_core::{Beam, Pose2};
-
-    fn input<'a>(t: f64, pose: Pose2, ranges: &'a [Option<f64>], beams: &'a [Beam]) -> PlannerInput<'a> {
-        PlannerInput {
-            t,
-            step: (t / 0.1).round() as usize,
-            pose,
-            ranges,
-            beams,
-            max_range: 4.0,
-            target: Vec2::new(2.0, 0.0),
-            speed: 0.5,
-            r_min: -1.0,
-            r_max: 1.0,
-            dt: 0.1,
-            oracle: None,
-        }
-    }
 
     #[test]
     fn points_are_in_world_frame_and_expire() {

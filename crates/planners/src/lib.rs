@@ -28,6 +28,36 @@ pub mod s_shape;
 pub mod shield;
 mod unicycle;
 
+/// What the unit tests of several planners build their inputs from.
+#[cfg(test)]
+pub(crate) mod test_support {
+    use trinav_core::{Beam, PlannerInput, Pose2, RangeReading, Vec2};
+
+    /// A step's input at time `t` (s): the default vehicle (0.5 m/s, +-1 rad/s, 0.1 s
+    /// period, 4 m range), target at (2, 0).
+    pub(crate) fn input<'a>(
+        t: f64,
+        pose: Pose2,
+        ranges: &'a [RangeReading],
+        beams: &'a [Beam],
+    ) -> PlannerInput<'a> {
+        PlannerInput {
+            t,
+            step: (t / 0.1).round() as usize,
+            pose,
+            ranges,
+            beams,
+            max_range: 4.0,
+            target: Vec2::new(2.0, 0.0),
+            speed: 0.5,
+            r_min: -1.0,
+            r_max: 1.0,
+            dt: 0.1,
+            oracle: None,
+        }
+    }
+}
+
 pub use apf::{Apf, ApfConfig};
 pub use dwa::{Dwa, DwaConfig};
 pub use geofence::{Geofence, GeofenceConfig, Rect};

@@ -391,38 +391,8 @@ impl<P: Planner> Planner for Shield<P> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use trinav_core::{Beam, Pose2, RangeReading};
-
-    /// Always commands the same yaw rate.
-    #[derive(Debug, Clone)]
-    struct Constant(f64);
-    impl Planner for Constant {
-        fn name(&self) -> String {
-            "constant".into()
-        }
-        fn plan(&mut self, _: &PlannerInput<'_>) -> f64 {
-            self.0
-        }
-    }
-
-    const TARGET: Vec2 = Vec2 { x: 3.0, y: 0.0 };
-
-    fn input<'a>(t: f64, pose: Pose2, ranges: &'a [RangeReading], beams: &'a [Beam]) -> PlannerInput<'a> {
-        PlannerInput {
-            t,
-            step: (t / 0.1).round() as usize,
-            pose,
-            ranges,
-            beams,
-            max_range: 4.0,
-            target: TARGET,
-            speed: 0.5,
-            r_min: -1.0,
-            r_max: 1.0,
-            dt: 0.1,
-            oracle: None,
-        }
-    }
+    use crate::test_support::input;
+    use trinav_core::{Beam, ConstantPlanner, Pose2, RangeReading};
 
     /// Readings of the three default beams: front, left, right.
     fn reading(front: RangeReading, left: RangeReading, right: RangeReading) -> Vec<RangeReading> {
@@ -431,7 +401,7 @@ mod tests {
 
     #[test]
     fn invalid_config_names_the_field() {
-        let bad = |cfg: ShieldConfig| Shield::new(cfg, Constant(0.0)).unwrap_err().field;
+        let bad = |cfg: ShieldConfig| Shield::new(cfg, ConstantPlanner(0.0)).unwrap_err().field;
         assert_eq!(bad(ShieldConfig { clearance_m: -0.1, ..Default::default() }), "shield.clearance_m");
         assert_eq!(
             bad(ShieldConfig { surface_extent_m: 3.0, ..Default::default() }),
@@ -448,7 +418,7 @@ mod tests {
     fn passes_the_inner_command_when_nothing_is_seen() {
         let b = Beam::default_three();
         let none = reading(None, None, None);
-        let mut s = Shield::new(ShieldConfig::default(), Constant(0.7)).unwrap();
+        let mut s = Shield::new(ShieldConfig::default(), ConstantPlanner(0.7)).unwrap();
         assert_eq!(s.plan(&input(0.0, Pose2::new(0.0, 0.0, 0.0), &none, &b)), 0.7);
         assert!(!s.last_was_override());
     }
@@ -459,10 +429,10 @@ mod tests {
         // the command a turn out is still open, so the command stands.
         let b = Beam::default_three();
         let ahead = reading(Some(1.5), None, None);
-        let mut s = Shield::new(ShieldConfig::default(), Constant(0.0)).unwrap();
+        let mut s = Shield::new(ShieldConfig::default(), ConstantPlanner(0.0)).unwrap();
         assert_eq!(s.plan(&input(0.0, Pose2::new(0.0, 0.0, 0.0), &ahead, &b)), 0.0);
         let left = reading(None, Some(0.4), None);
-        let mut s = Shield::new(ShieldConfig::default(), Constant(1.0)).unwrap();
+        let mut s = Shield::new(ShieldConfig::default(), ConstantPlanner(1.0)).unwrap();
         assert_eq!(s.plan(&input(0.0, Pose2::new(0.0, 0.0, 0.0), &left, &b)), 1.0);
         assert_eq!(s.overrides(), 0);
     }
@@ -474,7 +444,7 @@ mod tests {
             (reading(None, Some(0.1), None), 0.5, -1.0), // left return, inner turns left
             (reading(None, None, Some(0.1)), -0.5, 1.0), // right return, inner turns right
         ] {
-            let mut s = Shield::new(ShieldConfig::default(), Constant(inner)).unwrap();
+            let mut s = Shield::new(ShieldConfig::default(), ConstantPlanner(inner)).unwrap();
             let r = s.plan(&input(0.0, Pose2::new(0.0, 0.0, 0.0), &ranges, &b));
             assert!(s.last_was_override());
             assert!(r * away > 0.0, "inner {inner}: sent {r}, expected a turn toward {away}");
@@ -489,7 +459,7 @@ mod tests {
         let b = Beam::default_three();
         let ahead = reading(Some(0.6), None, None);
         let inp = input(0.0, Pose2::new(0.0, 0.0, 0.0), &ahead, &b);
-        let mut s = Shield::new(ShieldConfig::default(), Constant(0.0)).unwrap();
+        let mut s = Shield::new(ShieldConfig::default(), ConstantPlanner(0.0)).unwrap();
         let r = s.plan(&inp);
         assert!(s.last_was_override(), "holding straight at a return 0.6 m ahead was let through");
         assert!(r.abs() < 1.0, "a full turn {r} where a smaller one is safe");
@@ -514,7 +484,7 @@ mod tests {
         // points (the default) a turn that clears them runs into the rest of the wall.
         let b = Beam::default_three();
         let fly = |cfg: ShieldConfig| {
-            let mut s = Shield::new(cfg, Constant(0.0)).unwrap();
+            let mut s = Shield::new(cfg, ConstantPlanner(0.0)).unwrap();
             let lag = YawLag::new(0.23, 0.1);
             let mut st = UnicycleState::default();
             let mut closest = f64::INFINITY;
@@ -551,7 +521,7 @@ mod tests {
         let close = reading(None, Some(0.1), None);
         let none = reading(None, None, None);
         let cfg = ShieldConfig { memory_s: 1.0, ..Default::default() };
-        let mut s = Shield::new(cfg, Constant(1.0)).unwrap();
+        let mut s = Shield::new(cfg, ConstantPlanner(1.0)).unwrap();
         s.plan(&input(0.0, Pose2::new(0.0, 0.0, 0.0), &close, &b));
         assert_eq!(s.overrides(), 1);
         // Still remembered 0.5 s later (memory 1 s), gone after 1.1 s.

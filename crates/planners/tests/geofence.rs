@@ -1,22 +1,9 @@
 //! The geofence wrapper in closed loop: it leaves a planner alone away from the edges and
 //! keeps it inside the workspace near them.
 
-use trinav_core::{Planner, PlannerInput};
+use trinav_core::{ConstantPlanner, Planner};
 use trinav_planners::{Geofence, GeofenceConfig, Rect};
 use trinav_sim::{run_episode, DynamicsKind, Scenario, Sim, SimOptions, Termination};
-
-/// Flies straight ahead whatever it sees (or turns at a constant rate).
-#[derive(Debug)]
-struct Constant(f64);
-
-impl Planner for Constant {
-    fn name(&self) -> String {
-        format!("constant({})", self.0)
-    }
-    fn plan(&mut self, _: &PlannerInput<'_>) -> f64 {
-        self.0
-    }
-}
 
 /// 5 x 5 m, no obstacles, start (0, 0) heading +x, target behind the start at (-2, 0).
 const BEHIND: &str = r#"
@@ -48,11 +35,11 @@ fn fly(sc: &Scenario, p: &mut dyn Planner) -> (Termination, f64) {
 fn a_planner_that_would_leave_is_kept_inside() {
     let sc = Scenario::from_toml_str(BEHIND).unwrap();
     // Alone, the straight flyer leaves through the +x edge.
-    assert_eq!(fly(&sc, &mut Constant(0.0)).0, Termination::Exit);
+    assert_eq!(fly(&sc, &mut ConstantPlanner(0.0)).0, Termination::Exit);
     // Fenced, it turns back before every edge it meets for the whole 512 steps (it bounces
     // between them: the fence keeps it in, it does not fly to the target), and its body
     // (0.07 m) never reaches an edge.
-    let mut fenced = Geofence::new(GeofenceConfig::default(), rect(&sc), Constant(0.0)).unwrap();
+    let mut fenced = Geofence::new(GeofenceConfig::default(), rect(&sc), ConstantPlanner(0.0)).unwrap();
     let (term, depth) = fly(&sc, &mut fenced);
     assert_eq!(term, Termination::Timeout);
     assert!(depth > 0.07, "came within {depth} m of the edge");
@@ -65,7 +52,7 @@ fn a_planner_that_would_leave_is_kept_inside() {
     let mut fenced_goal = Geofence::new(GeofenceConfig::default(), rect(&sc2), goal).unwrap();
     assert_eq!(fly(&sc2, &mut fenced_goal).0, Termination::Success);
     // A planner that circles forever (0.5 m radius) near the centre is never overridden.
-    let mut circling = Geofence::new(GeofenceConfig::default(), rect(&sc), Constant(1.0)).unwrap();
+    let mut circling = Geofence::new(GeofenceConfig::default(), rect(&sc), ConstantPlanner(1.0)).unwrap();
     assert_eq!(fly(&sc, &mut circling).0, Termination::Timeout);
     assert_eq!(circling.overrides(), 0);
 }
@@ -102,7 +89,7 @@ obstacles = [{ shape = "cylinder", x = 1.0, y = 0.0, radius = 0.2 }]
 #[test]
 fn bad_configs_are_refused_by_field() {
     let ws = Rect { x_min: -2.5, x_max: 2.5, y_min: -2.5, y_max: 2.5 };
-    let e = |cfg: GeofenceConfig| Geofence::new(cfg, ws, Constant(0.0)).unwrap_err().to_string();
+    let e = |cfg: GeofenceConfig| Geofence::new(cfg, ws, ConstantPlanner(0.0)).unwrap_err().to_string();
     let d = GeofenceConfig::default();
     assert!(e(GeofenceConfig { margin_m: 2.5, ..d }).contains("geofence.margin_m"));
     assert!(e(GeofenceConfig { margin_m: -0.1, ..d }).contains("geofence.margin_m"));

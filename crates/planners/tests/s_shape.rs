@@ -1,20 +1,8 @@
 //! S-shape wrapper (SPEC section 8): command values, clipping, pass-through.
 
 use std::f64::consts::PI;
-use trinav_core::{Beam, Planner, PlannerInput, Pose2, Vec2};
+use trinav_core::{Beam, ConstantPlanner, Planner, PlannerInput, Pose2, Vec2};
 use trinav_planners::{SShape, SShapeConfig};
-
-/// Returns a fixed command.
-#[derive(Debug)]
-struct Constant(f64);
-impl Planner for Constant {
-    fn name(&self) -> String {
-        "constant".into()
-    }
-    fn plan(&mut self, _: &PlannerInput<'_>) -> f64 {
-        self.0
-    }
-}
 
 fn input_at<'a>(t: f64, ranges: &'a [Option<f64>], beams: &'a [Beam]) -> PlannerInput<'a> {
     PlannerInput {
@@ -50,7 +38,7 @@ fn small_inner_command_is_replaced_by_the_clipped_sweep() {
     let ranges = [None, None, None];
     let cfg = SShapeConfig::default();
     let w = cfg.omega;
-    let mut p = SShape::new(cfg, Constant(0.05)).unwrap();
+    let mut p = SShape::new(cfg, ConstantPlanner(0.05)).unwrap();
     // t = 0: A w cos 0 = 2.51, clipped to r_max.
     assert_eq!(p.plan(&input_at(0.0, &ranges, &beams)), 1.0);
     assert!(p.last_was_sweep());
@@ -73,12 +61,12 @@ fn large_inner_command_passes_through() {
     let beams = Beam::default_three();
     let ranges = [None, None, None];
     for c in [0.1, -0.1, 0.5, -0.9, 1.0] {
-        let mut p = SShape::new(SShapeConfig::default(), Constant(c)).unwrap();
+        let mut p = SShape::new(SShapeConfig::default(), ConstantPlanner(c)).unwrap();
         assert_eq!(p.plan(&input_at(0.3, &ranges, &beams)), c);
         assert!(!p.last_was_sweep());
     }
     // Negative small commands are replaced too (|r| < epsilon).
-    let mut p = SShape::new(SShapeConfig::default(), Constant(-0.099)).unwrap();
+    let mut p = SShape::new(SShapeConfig::default(), ConstantPlanner(-0.099)).unwrap();
     assert_eq!(p.plan(&input_at(0.0, &ranges, &beams)), 1.0);
 }
 
@@ -87,21 +75,22 @@ fn amplitude_within_bounds_is_not_clipped() {
     let beams = Beam::default_three();
     let ranges = [None, None, None];
     let cfg = SShapeConfig { amplitude: 0.1, ..SShapeConfig::default() };
-    let mut p = SShape::new(cfg, Constant(0.0)).unwrap();
+    let mut p = SShape::new(cfg, ConstantPlanner(0.0)).unwrap();
     let r = p.plan(&input_at(0.0, &ranges, &beams));
     assert!((r - 0.1 * cfg.omega).abs() < 1e-12);
     assert!(r < 1.0);
     // Zero amplitude: the wrapper commands zero.
-    let mut p = SShape::new(SShapeConfig { amplitude: 0.0, ..cfg }, Constant(0.0)).unwrap();
+    let mut p = SShape::new(SShapeConfig { amplitude: 0.0, ..cfg }, ConstantPlanner(0.0)).unwrap();
     assert_eq!(p.plan(&input_at(0.7, &ranges, &beams)), 0.0);
 }
 
 #[test]
 fn invalid_config_names_the_field() {
-    let e = SShape::new(SShapeConfig { omega: 0.0, ..SShapeConfig::default() }, Constant(0.0)).unwrap_err();
+    let e = SShape::new(SShapeConfig { omega: 0.0, ..SShapeConfig::default() }, ConstantPlanner(0.0))
+        .unwrap_err();
     assert_eq!(e.field, "s_shape.omega");
-    let e =
-        SShape::new(SShapeConfig { epsilon: -0.1, ..SShapeConfig::default() }, Constant(0.0)).unwrap_err();
+    let e = SShape::new(SShapeConfig { epsilon: -0.1, ..SShapeConfig::default() }, ConstantPlanner(0.0))
+        .unwrap_err();
     assert_eq!(e.field, "s_shape.epsilon");
 }
 

@@ -1,6 +1,6 @@
 //! Episodes: terminations, energy, and bit-identical traces across runs and thread counts.
 
-use trinav_core::{GoalPlanner, GoalPlannerConfig, Planner, PlannerInput, Vec2};
+use trinav_core::{ConstantPlanner, GoalPlanner, GoalPlannerConfig, Vec2};
 use trinav_sim::{
     read_trace, run_episode, run_episode_with, write_trace, EpisodeOptions, Level, ObstacleSpec, Scenario,
     Sim, SimOptions, StartPose, Suite, SuiteSize, Target, Termination, TraceHeader, Workspace,
@@ -55,27 +55,17 @@ fn obstacle_in_the_way_is_collision_and_seen() {
     assert!((r.clearance_surface.unwrap() - (1.7 - r.x)).abs() < 1e-12);
 }
 
-struct Constant(f64);
-impl Planner for Constant {
-    fn name(&self) -> String {
-        "constant".into()
-    }
-    fn plan(&mut self, _: &PlannerInput<'_>) -> f64 {
-        self.0
-    }
-}
-
 #[test]
 fn leaving_the_workspace_is_exit_and_circling_is_timeout() {
     let mut sc = line(Vec2::new(0.0, 4.0), vec![]);
     sc.start.x = 0.02;
     let mut sim = Sim::new(&sc, 0, &opts()).unwrap();
-    let s = run_episode(&mut sim, &mut Constant(0.0)).unwrap();
+    let s = run_episode(&mut sim, &mut ConstantPlanner(0.0)).unwrap();
     assert_eq!(s.termination, Termination::Exit);
     assert_eq!(s.steps, 100, "4.98 m to the edge at 0.05 m per step");
     sim.reset(0);
     // Commands beyond r_max are clipped: a 0.5 m radius circle never reaches the target.
-    let s = run_episode(&mut sim, &mut Constant(5.0)).unwrap();
+    let s = run_episode(&mut sim, &mut ConstantPlanner(5.0)).unwrap();
     assert_eq!(s.termination, Termination::Timeout);
     assert_eq!(s.steps, 512);
     assert_eq!(s.records[3].r_cmd, 5.0);
@@ -180,16 +170,16 @@ fn moving_obstacle_and_wall_collisions() {
     // Started at y = -0.5 it arrives at t = 2 s, just as the vehicle (x = 1 at t = 2 s) does.
     let crossing = |y0: f64| ObstacleSpec::linear(1.0, y0, 0.2, Vec2::new(1.0, 3.0), 0.25, 0.0);
     let sc = line(Vec2::new(4.0, 0.0), vec![crossing(-2.0)]);
-    let s = run_episode(&mut Sim::new(&sc, 0, &opts()).unwrap(), &mut Constant(0.0)).unwrap();
+    let s = run_episode(&mut Sim::new(&sc, 0, &opts()).unwrap(), &mut ConstantPlanner(0.0)).unwrap();
     assert_eq!(s.termination, Termination::Success);
     let sc = line(Vec2::new(4.0, 0.0), vec![crossing(-0.5)]);
-    let s = run_episode(&mut Sim::new(&sc, 0, &opts()).unwrap(), &mut Constant(0.0)).unwrap();
+    let s = run_episode(&mut Sim::new(&sc, 0, &opts()).unwrap(), &mut ConstantPlanner(0.0)).unwrap();
     assert_eq!(s.termination, Termination::Collision);
     assert!((15..=25).contains(&s.steps), "{}", s.steps);
     // A wall across the path: contact when x > 2 - 0.05 - 0.07.
     let sc =
         line(Vec2::new(4.0, 0.0), vec![ObstacleSpec::wall(Vec2::new(2.0, -1.0), Vec2::new(2.0, 1.0), 0.1)]);
-    let s = run_episode(&mut Sim::new(&sc, 0, &opts()).unwrap(), &mut Constant(0.0)).unwrap();
+    let s = run_episode(&mut Sim::new(&sc, 0, &opts()).unwrap(), &mut ConstantPlanner(0.0)).unwrap();
     assert_eq!(s.termination, Termination::Collision);
     assert!((s.final_state.x - 1.9).abs() < 1e-9, "{}", s.final_state.x);
 }
