@@ -28,6 +28,15 @@ pub mod s_shape;
 pub mod shield;
 mod unicycle;
 
+pub use apf::{Apf, ApfConfig};
+pub use dwa::{Dwa, DwaConfig};
+pub use geofence::{Geofence, GeofenceConfig, Rect};
+pub use hit_memory::{HitMemory, HitMemoryConfig, HitPoint};
+pub use mpc::{Mpc, MpcConfig, MpcStats};
+pub use oracle::{Oracle, OracleConfig};
+pub use s_shape::{SShape, SShapeConfig};
+pub use shield::{SafetyFilter, Shield, ShieldConfig};
+
 /// What the unit tests of several planners build their inputs from.
 #[cfg(test)]
 pub(crate) mod test_support {
@@ -57,12 +66,3 @@ pub(crate) mod test_support {
         }
     }
 }
-
-pub use apf::{Apf, ApfConfig};
-pub use dwa::{Dwa, DwaConfig};
-pub use geofence::{Geofence, GeofenceConfig, Rect};
-pub use hit_memory::{HitMemory, HitMemoryConfig, HitPoint};
-pub use mpc::{Mpc, MpcConfig, MpcStats};
-pub use oracle::{Oracle, OracleConfig};
-pub use s_shape::{SShape, SShapeConfig};
-pub use shield::{SafetyFilter, Shield, ShieldConfig};
