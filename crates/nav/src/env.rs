@@ -24,6 +24,9 @@ pub struct NavEnv {
     r_max: f64,
     last_outcome: Option<Termination>,
     teacher: Option<Teacher>,
+    /// The command applied at the previous step (0 at the start of an episode), for the
+    /// smoothness penalty.
+    previous_applied: f64,
     /// The safety filter on the policy's commands (`NavEnvConfig::shield`).
     shield: Option<trinav_planners::SafetyFilter>,
     /// The cells the density curriculum has open (None: every cell; the default, and
@@ -54,6 +57,7 @@ impl NavEnv {
         let shield = cfg.shield.map(trinav_planners::SafetyFilter::new).transpose()?;
         Ok(Self {
             teacher,
+            previous_applied: 0.0,
             shield,
             obs_len: observer.obs_len(),
             observer,
@@ -227,6 +231,7 @@ impl Env for NavEnv {
         if let Some(f) = &mut self.shield {
             f.reset();
         }
+        self.previous_applied = 0.0;
         self.sim = Some(sim);
     }
 
@@ -242,7 +247,10 @@ impl Env for NavEnv {
             r = f.filter(&sim.planner_input(), r);
         }
         let report = sim.step(r).expect("a clipped finite action is always accepted");
-        self.observer.set_last_command(r.clamp(self.r_min, self.r_max));
+        let applied = r.clamp(self.r_min, self.r_max);
+        let change = (applied - self.previous_applied).abs() / (self.r_max - self.r_min);
+        self.previous_applied = applied;
+        self.observer.set_last_command(applied);
         if let Some(t) = &mut self.teacher {
             t.after_step(r.clamp(self.r_min, self.r_max), sim);
         }
@@ -256,11 +264,14 @@ impl Env for NavEnv {
         };
         let grid = self.observer.uses_map().then_some(o.grid);
         let rw = reward(&self.cfg.reward, end, o.l_prev, o.l, o.psi, grid);
+        // The smoothness penalty is added outside `reward`, which sees one step only; a
+        // terminal step keeps its +-R_bar alone, as the shaping terms do.
+        let smooth = if end == StepEnd::Running { self.cfg.reward.c_smooth * change } else { 0.0 };
         if let Some(t) = report.termination {
             self.last_outcome = Some(t);
         }
         Step {
-            reward: rw.total as f32,
+            reward: (rw.total - smooth) as f32,
             terminated: matches!(end, StepEnd::Success | StepEnd::Failure),
             truncated: report.termination == Some(Termination::Timeout),
             success: report.termination.map(|t| t == Termination::Success),

@@ -18,6 +18,15 @@ pub struct RewardConfig {
     pub r_bar: f64,
     /// Which form of the grid term F(t) (default `paper`).
     pub f_rule: FRule,
+    /// Weight of a smoothness penalty on every running step, -c_smooth |r_t - r_{t-1}| /
+    /// (r_max - r_min) on the applied yaw-rate commands (beyond the paper; in [0, 1],
+    /// default 0: none).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub c_smooth: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// The form of the grid term F(t).
@@ -38,7 +47,7 @@ pub enum FRule {
 
 impl Default for RewardConfig {
     fn default() -> Self {
-        Self { c1: 1.0 / 3.0, c2: 1.0 / 3.0, c3: 1.0 / 3.0, r_bar: 10.0, f_rule: FRule::Paper }
+        Self { c1: 1.0 / 3.0, c2: 1.0 / 3.0, c3: 1.0 / 3.0, r_bar: 10.0, f_rule: FRule::Paper, c_smooth: 0.0 }
     }
 }
 
@@ -49,6 +58,7 @@ impl RewardConfig {
         check_range("reward.c2", self.c2, 0.0, 1.0)?;
         check_range("reward.c3", self.c3, 0.0, 1.0)?;
         check_range("reward.r_bar", self.r_bar, 1e-9, 1000.0)?;
+        check_range("reward.c_smooth", self.c_smooth, 0.0, 1.0)?;
         Ok(())
     }
 }

@@ -630,3 +630,33 @@ fn the_shield_in_the_environment_keeps_a_straight_flyer_off_what_it_sees() {
     let e = NavEnv::new(NavEnvConfig { shield: Some(bad), ..cfg }).err().unwrap();
     assert_eq!(e.field, "shield.clearance_m");
 }
+
+#[test]
+fn the_smoothness_penalty_costs_each_change_of_command_and_nothing_else() {
+    let cfg = NavEnvConfig { use_map: false, ..Default::default() };
+    let smooth = NavEnvConfig {
+        reward: trinav_nav::reward::RewardConfig { c_smooth: 0.5, ..cfg.reward },
+        ..cfg.clone()
+    };
+    let rewards = |cfg: &NavEnvConfig| {
+        let mut env = NavEnv::new(cfg.clone()).unwrap();
+        let mut obs = vec![0.0f32; env.obs_dim()];
+        env.reset(7, &mut obs);
+        let mut out = Vec::new();
+        for k in 0..6 {
+            // 0.5, 0.5, -0.5, -0.5, ...: a change of 1 rad/s every second step (half the
+            // [-1, 1] span), the first from the 0 an episode starts with.
+            let a = if (k / 2) % 2 == 0 { 0.5 } else { -0.5 };
+            let s = env.step(&[a], &mut obs);
+            out.push(s.reward as f64);
+            assert!(!s.terminated && !s.truncated);
+        }
+        out
+    };
+    let (plain, with) = (rewards(&cfg), rewards(&smooth));
+    let penalty: Vec<f64> = plain.iter().zip(&with).map(|(p, w)| ((p - w) * 1e4).round() / 1e4).collect();
+    assert_eq!(penalty, [0.125, 0.0, 0.25, 0.0, 0.25, 0.0]);
+    let bad =
+        NavEnvConfig { reward: trinav_nav::reward::RewardConfig { c_smooth: 2.0, ..cfg.reward }, ..cfg };
+    assert_eq!(NavEnv::new(bad).err().unwrap().field, "reward.c_smooth");
+}
