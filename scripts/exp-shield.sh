@@ -15,22 +15,21 @@ out=$1
 bin=${TRINAV:-target/release/trinav}
 suites=(paper forest walls arena traffic)
 mkdir -p "$out/sweep"
-# name: memory_s clearance_m lookahead_s surface_extent_m join_m max_returns
+# name: memory duration_s, clearance_m, lookahead_s, memory max_points
 settings=(
-  "m1-c0.15 1 0.15 1.5 0 0 64" "m1-c0.2 1 0.2 1.5 0 0 64" "m1-c0.3 1 0.3 1.5 0 0 64"
-  "m5-c0.15 5 0.15 1.5 0 0 64" "m5-c0.2 5 0.2 1.5 0 0 64" "m5-c0.25 5 0.25 1.5 0 0 64" "m5-c0.3 5 0.3 1.5 0 0 64"
-  "m5-c0.2-l1 5 0.2 1.0 0 0 64" "m5-c0.2-l2.5 5 0.2 2.5 0 0 64" "m5-c0.2-e0.1 5 0.2 1.5 0.1 0 64"
-  "m5-c0.2-r256 5 0.2 1.5 0 0 256"
-  "m10-c0.15 10 0.15 1.5 0 0 256" "m10-c0.2 10 0.2 1.5 0 0 256" "m10-c0.25 10 0.25 1.5 0 0 256"
-  "m20-c0.15 20 0.15 1.5 0 0 1024" "m20-c0.2 20 0.2 1.5 0 0 1024" "m30-c0.2 30 0.2 1.5 0 0 2048"
-  "m60-c0.2 60 0.2 1.5 0 0 4096"
+  "m1-c0.15 1 0.15 1.5 64" "m1-c0.2 1 0.2 1.5 64" "m1-c0.3 1 0.3 1.5 64"
+  "m5-c0.15 5 0.15 1.5 64" "m5-c0.2 5 0.2 1.5 64" "m5-c0.25 5 0.25 1.5 64" "m5-c0.3 5 0.3 1.5 64"
+  "m5-c0.2-l1 5 0.2 1.0 64" "m5-c0.2-l2.5 5 0.2 2.5 64" "m5-c0.2-r256 5 0.2 1.5 256"
+  "m10-c0.15 10 0.15 1.5 256" "m10-c0.2 10 0.2 1.5 256" "m10-c0.25 10 0.25 1.5 256"
+  "m20-c0.15 20 0.15 1.5 1024" "m20-c0.2 20 0.2 1.5 1024" "m30-c0.2 30 0.2 1.5 2048"
+  "m60-c0.2 60 0.2 1.5 4096"
 )
 methods=ppo-trinav
 for s in "${settings[@]}"; do
-  read -r name mem cl la ext join ret <<< "$s"
+  read -r name mem cl la ret <<< "$s"
   f="$out/sweep/$name.toml"
-  printf 'memory_s = %s\nclearance_m = %s\nlookahead_s = %s\nsurface_extent_m = %s\njoin_m = %s\nmax_returns = %s\n' \
-    "$mem" "$cl" "$la" "$ext" "$join" "$ret" > "$f"
+  printf 'clearance_m = %s\nlookahead_s = %s\n[memory]\nduration_s = %s\nmax_points = %s\nmerge_distance_m = 0.0\n' \
+    "$cl" "$la" "$mem" "$ret" > "$f"
   methods+=",ppo-trinav+shield:$f"
 done
 for suite in "${suites[@]}"; do
