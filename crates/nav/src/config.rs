@@ -174,6 +174,11 @@ pub struct NavEnvConfig {
     /// (beyond the paper; default false).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub previous_command: bool,
+    /// Also give the policy the remembered ranges ([`crate::state::MemoryRanges`]: the
+    /// nearest return of the last seconds in each sector around it), the last inputs
+    /// (beyond the paper; default none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub memory_ranges: Option<crate::state::MemoryRanges>,
     /// An asymmetric actor-critic: the critic also sees privileged state
     /// ([`crate::privileged`]: true relative positions and velocities of the nearest
     /// obstacles and walls, the workspace edges, the true target); the actor's inputs,
@@ -244,6 +249,7 @@ impl Default for NavEnvConfig {
             teacher: None,
             range_history: 0,
             previous_command: false,
+            memory_ranges: None,
             privileged_critic: false,
             density_curriculum: None,
             shield: None,
@@ -266,6 +272,9 @@ impl NavEnvConfig {
         }
         if let Some(t) = &self.teacher {
             t.validate()?;
+        }
+        if let Some(m) = &self.memory_ranges {
+            m.validate()?;
         }
         if self.range_history > 8 {
             return Err(ConfigError::new(

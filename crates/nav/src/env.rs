@@ -52,7 +52,8 @@ impl NavEnv {
         .with_signed_bearing(cfg.signed_bearing)
         .with_ranges_after_map(cfg.map_with_ranges)
         .with_range_history(cfg.range_history)
-        .with_previous_command(cfg.previous_command, crate::learned::PREVIOUS_COMMAND_SCALE);
+        .with_previous_command(cfg.previous_command, crate::learned::PREVIOUS_COMMAND_SCALE)
+        .with_memory_ranges(cfg.memory_ranges)?;
         let teacher = cfg.teacher.as_ref().map(Teacher::new).transpose()?;
         let shield = cfg.shield.map(trinav_planners::SafetyFilter::new).transpose()?;
         Ok(Self {
@@ -224,7 +225,7 @@ impl Env for NavEnv {
         let pose = sim.estimated_pose();
         let d0 = (sim.target() - pose.position()).norm();
         let divisor = self.cfg.distance_scale.divisor(workspace_diagonal(&scenario), d0);
-        self.observer.reset(pose, sim.ranges(), sim.target(), divisor, obs);
+        self.observer.reset(sim.time(), pose, sim.ranges(), sim.target(), divisor, obs);
         if let Some(t) = &mut self.teacher {
             t.reset(&sim);
         }
@@ -256,7 +257,7 @@ impl Env for NavEnv {
         }
         let pose = sim.estimated_pose();
         let target = sim.target();
-        let o = self.observer.observe(pose, sim.ranges(), target, obs);
+        let o = self.observer.observe(sim.time(), pose, sim.ranges(), target, obs);
         let end = match report.termination {
             Some(Termination::Success) => StepEnd::Success,
             Some(Termination::Collision) | Some(Termination::Exit) => StepEnd::Failure,

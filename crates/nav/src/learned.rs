@@ -73,7 +73,9 @@ impl LearnedPlanner {
             .with_signed_bearing(meta.signed_bearing)
             .with_ranges_after_map(meta.map_with_ranges)
             .with_range_history(meta.range_history)
-            .with_previous_command(meta.previous_command, PREVIOUS_COMMAND_SCALE);
+            .with_previous_command(meta.previous_command, PREVIOUS_COMMAND_SCALE)
+            .with_memory_ranges(meta.memory_ranges)
+            .map_err(|e| MetaError::NotNav(e.to_string()))?;
         if observer.obs_len() != meta.obs_len || policy.obs_dim() != meta.obs_len {
             return Err(MetaError::Mismatch {
                 field: "obs_len".into(),
@@ -136,10 +138,10 @@ impl Planner for LearnedPlanner {
         if !self.started {
             let d0 = (input.target - input.pose.position()).norm();
             let divisor = self.meta.distance_scale.divisor(self.workspace_diagonal, d0);
-            self.observer.reset(input.pose, input.ranges, input.target, divisor, &mut self.obs);
+            self.observer.reset(input.t, input.pose, input.ranges, input.target, divisor, &mut self.obs);
             self.started = true;
         } else {
-            self.observer.observe(input.pose, input.ranges, input.target, &mut self.obs);
+            self.observer.observe(input.t, input.pose, input.ranges, input.target, &mut self.obs);
         }
         self.policy.act(&self.obs, &mut self.act);
         let r = self.act[0] as f64;

@@ -48,6 +48,9 @@ pub struct EnvMeta {
     /// false).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub previous_command: bool,
+    /// Remembered ranges are the state's last inputs (absent in older checkpoints: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub memory_ranges: Option<crate::state::MemoryRanges>,
 }
 
 fn is_zero(v: &usize) -> bool {
@@ -95,6 +98,7 @@ impl EnvMeta {
             map_with_ranges: cfg.use_map && cfg.map_with_ranges,
             range_history: cfg.range_history,
             previous_command: cfg.previous_command,
+            memory_ranges: cfg.memory_ranges,
         }
     }
 

@@ -3,7 +3,10 @@
 //! built by exactly the code that built it in training.
 
 use crate::reward::GridTerm;
-use crate::state::{obs_len, target_terms_signed, write_map_state, write_nomap_state, write_ranges};
+use crate::state::{
+    obs_len, target_terms_signed, write_map_state, write_memory_ranges, write_nomap_state, write_ranges, MemoryRanges,
+};
+use trinav_planners::HitMemory;
 use trinav_core::{Beam, Pose2, RangeReading, Vec2};
 use trinav_grid::{BeamSample, GridConfig, GridError, GridMap, TargetCombine};
 
@@ -48,6 +51,8 @@ pub struct Observer {
     previous_command: bool,
     last_command: f64,
     command_scale: f64,
+    /// Remembered ranges appended after everything else, and the returns behind them.
+    memory: Option<(MemoryRanges, HitMemory)>,
 }
 
 impl Observer {
@@ -81,6 +86,7 @@ impl Observer {
             previous_command: false,
             last_command: 0.0,
             command_scale: 1.0,
+            memory: None,
         })
     }
 
@@ -116,13 +122,27 @@ impl Observer {
         self
     }
 
+    /// Append the remembered ranges of `cfg` to the state, after every other input
+    /// (beyond SPEC 8; default none). `cfg` must be valid ([`MemoryRanges::validate`]).
+    pub fn with_memory_ranges(mut self, cfg: Option<MemoryRanges>) -> Result<Self, trinav_core::ConfigError> {
+        self.memory = match cfg {
+            Some(c) => {
+                c.validate()?;
+                Some((c, HitMemory::new(c.hit_memory()).map_err(|e| e.within("memory_ranges"))?))
+            }
+            None => None,
+        };
+        Ok(self)
+    }
+
     /// Records the command applied after the last observation (for the next state).
     pub fn set_last_command(&mut self, r: f64) {
         self.last_command = r;
     }
 
-    /// Writes the history and previous-command inputs into `out` (their slot at the end).
-    fn write_extras(&self, out: &mut [f32]) {
+    /// Writes the history, previous-command and remembered-range inputs into `out` (their
+    /// slot at the end).
+    fn write_extras(&self, pose: Pose2, out: &mut [f32]) {
         let n = self.beams.len();
         for (k, row) in self.ranges_past.iter().enumerate() {
             for (o, r) in out[k * n..(k + 1) * n].iter_mut().zip(row) {
@@ -132,10 +152,16 @@ impl Observer {
         if self.previous_command {
             out[self.history * n] = (self.last_command / self.command_scale) as f32;
         }
+        if let Some((cfg, mem)) = &self.memory {
+            let at = self.history * n + usize::from(self.previous_command);
+            write_memory_ranges(&mut out[at..at + cfg.sectors], mem.points(), pose, cfg.reach_m);
+        }
     }
 
     fn extras_len(&self) -> usize {
-        self.history * self.beams.len() + usize::from(self.previous_command)
+        self.history * self.beams.len()
+            + usize::from(self.previous_command)
+            + self.memory.as_ref().map_or(0, |(c, _)| c.sectors)
     }
 
     /// (l, Psi as the state shows it, |e| / pi for the reward).
@@ -169,11 +195,12 @@ impl Observer {
         self.grid.as_ref()
     }
 
-    /// Starts an episode: empty grid at `pose`, then the first observation (with
-    /// l(t-1) = l(t), Psi(t-1) = Psi(t), ranges(t-1) = ranges(t)). `divisor` scales the
-    /// target distance (see [`crate::state::DistanceScale`]).
+    /// Starts an episode at time `t` (s): empty grid and memory at `pose`, then the first
+    /// observation (with l(t-1) = l(t), Psi(t-1) = Psi(t), ranges(t-1) = ranges(t)).
+    /// `divisor` scales the target distance (see [`crate::state::DistanceScale`]).
     pub fn reset(
         &mut self,
+        t: f64,
         pose: Pose2,
         ranges: &[RangeReading],
         target: Vec2,
@@ -191,13 +218,17 @@ impl Observer {
         self.ranges_past.clear();
         self.ranges_past.extend((0..self.history).map(|_| ranges.to_vec()));
         self.last_command = 0.0;
-        self.observe(pose, ranges, target, out).grid
+        if let Some((_, mem)) = &mut self.memory {
+            mem.clear();
+        }
+        self.observe(t, pose, ranges, target, out).grid
     }
 
-    /// One step: update the map (move + decay, marks), then write the state into `out`.
-    /// Returns the quantities the reward reads.
+    /// One step at time `t` (s): update the map (move + decay, marks) and the memory, then
+    /// write the state into `out`. Returns the quantities the reward reads.
     pub fn observe(
         &mut self,
+        t: f64,
         pose: Pose2,
         ranges: &[RangeReading],
         target: Vec2,
@@ -244,8 +275,11 @@ impl Observer {
                 GridTerm::NEUTRAL
             }
         };
+        if let Some((_, mem)) = &mut self.memory {
+            mem.add(t, pose, &self.beams, ranges);
+        }
         let base = out.len() - self.extras_len();
-        self.write_extras(&mut out[base..]);
+        self.write_extras(pose, &mut out[base..]);
         if self.history > 0 {
             // t-1 becomes t-2 for the next state.
             let mut oldest = self.ranges_past.pop_back().unwrap_or_default();

@@ -60,6 +60,97 @@ pub fn target_terms_signed(pose: Pose2, target: Vec2, divisor: f64) -> (f64, f64
     (l, e)
 }
 
+/// Remembered ranges: the policy's state also holds, for each of `sectors` equal sectors
+/// around the vehicle, the distance to the nearest range return of the last
+/// `duration_s`, as a virtual ring of beams built from memory (beyond the paper). Sector
+/// k is centred on bearing k * 2 pi / sectors (body frame, counter-clockwise from ahead);
+/// each value is distance / `reach_m`, 1 when no remembered return lies within reach.
+/// The grid map keeps the same returns, but it fades (rho per step) and pools them into
+/// 0.5 m cells; these keep every return for as long, and as exactly, as the shield does.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MemoryRanges {
+    /// Number of sectors (range [4, 64], default 16).
+    pub sectors: usize,
+    /// How long a return is remembered (s, range (0, 60], default 20).
+    pub duration_s: f64,
+    /// Distances are divided by this and capped at 1 (m, range (0, 20], default 2).
+    pub reach_m: f64,
+    /// A return closer than this to a remembered one replaces it (m, range [0, 1],
+    /// default 0.05).
+    pub merge_distance_m: f64,
+    /// Upper bound on the returns remembered, the oldest go first (range [1, 4096],
+    /// default 1024).
+    pub max_points: usize,
+}
+
+impl Default for MemoryRanges {
+    fn default() -> Self {
+        Self { sectors: 16, duration_s: 20.0, reach_m: 2.0, merge_distance_m: 0.05, max_points: 1024 }
+    }
+}
+
+impl MemoryRanges {
+    /// Validates every field; errors name `memory_ranges.*`.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        if !(4..=64).contains(&self.sectors) {
+            return Err(ConfigError::new(
+                "memory_ranges.sectors",
+                format!("{} is outside the allowed range [4, 64]", self.sectors),
+            ));
+        }
+        if !(self.duration_s > 0.0 && self.duration_s <= 60.0) {
+            return Err(ConfigError::new(
+                "memory_ranges.duration_s",
+                format!("{} is outside the allowed range (0, 60]", self.duration_s),
+            ));
+        }
+        if !(self.reach_m > 0.0 && self.reach_m <= 20.0) {
+            return Err(ConfigError::new(
+                "memory_ranges.reach_m",
+                format!("{} is outside the allowed range (0, 20]", self.reach_m),
+            ));
+        }
+        self.hit_memory().validate("memory_ranges")
+    }
+
+    /// The memory that holds the returns.
+    pub fn hit_memory(&self) -> trinav_planners::HitMemoryConfig {
+        trinav_planners::HitMemoryConfig {
+            duration_s: self.duration_s,
+            max_points: self.max_points,
+            merge_distance_m: self.merge_distance_m,
+        }
+    }
+}
+
+/// Writes the remembered ranges of `points` (world frame) seen from `pose` into `out`
+/// (one value per sector, see [`MemoryRanges`]).
+pub fn write_memory_ranges(out: &mut [f32], points: &[trinav_planners::HitPoint], pose: Pose2, reach_m: f64) {
+    let k = out.len();
+    let width = std::f64::consts::TAU / k as f64;
+    let mut best = [reach_m; 64];
+    let reach2 = reach_m * reach_m;
+    let (sin, cos) = pose.yaw.sin_cos();
+    for h in points {
+        let (dx, dy) = (h.p.x - pose.x, h.p.y - pose.y);
+        let d2 = dx * dx + dy * dy;
+        if d2 >= reach2 {
+            continue;
+        }
+        // Body frame, as Pose2::world_to_body, with the yaw's sine and cosine taken once.
+        let (bx, by) = (cos * dx + sin * dy, -sin * dx + cos * dy);
+        let s = ((by.atan2(bx) / width).round() as i64).rem_euclid(k as i64) as usize;
+        let d = d2.sqrt();
+        if d < best[s] {
+            best[s] = d;
+        }
+    }
+    for (o, b) in out.iter_mut().zip(&best) {
+        *o = (b / reach_m) as f32;
+    }
+}
+
 /// Normalised range: reading / max range, "no return" = 1.
 pub fn normalised_range(r: RangeReading, max_range: f64) -> f32 {
     match r {

@@ -329,7 +329,7 @@ fn without_a_target_mark_the_reward_still_knows_when_the_target_is_in_the_grid()
         (TargetCombine::Min, 2.5, false),
     ] {
         let mut obs = trinav_nav::Observer::new(Some(cfg(tc)), &beams, 4.0).unwrap();
-        let g = obs.reset(pose, &[None, None, None], at(d), 10.0, &mut out);
+        let g = obs.reset(0.0, pose, &[None, None, None], at(d), 10.0, &mut out);
         assert_eq!(g.target_in_grid, want_negative, "{tc:?} target {d} m ahead");
         if tc == TargetCombine::None {
             assert!(out[..64].iter().all(|&v| v == 0.0), "no mark at all");
@@ -659,4 +659,48 @@ fn the_smoothness_penalty_costs_each_change_of_command_and_nothing_else() {
     let bad =
         NavEnvConfig { reward: trinav_nav::reward::RewardConfig { c_smooth: 2.0, ..cfg.reward }, ..cfg };
     assert_eq!(NavEnv::new(bad).err().unwrap().field, "reward.c_smooth");
+}
+
+/// Remembered ranges: the learned planner builds exactly the env's state, and a return
+/// stays in its sector after the beam has moved off it, until it expires.
+#[test]
+fn remembered_ranges_keep_a_return_in_its_sector_until_it_expires() {
+    use trinav_nav::state::MemoryRanges;
+    let mem = MemoryRanges { duration_s: 1.0, ..Default::default() };
+    let cfg = NavEnvConfig { map_with_ranges: true, memory_ranges: Some(mem), ..NavEnvConfig::default() };
+    assert_eq!(NavEnv::new(cfg.clone()).unwrap().obs_dim(), 74 + 16);
+    let obs = parity(cfg, "same-obs-memory");
+    assert!(obs.len() > 10);
+    assert!(obs.iter().all(|o| o[74..].iter().all(|v| (0.0..=1.0).contains(v))));
+
+    // An observer alone: one front return 1 m ahead, then nothing for 1.5 s.
+    let beams = Beam::default_three();
+    let mut o = trinav_nav::Observer::new(None, &beams, 4.0).unwrap().with_memory_ranges(Some(mem)).unwrap();
+    let mut out = vec![0.0; o.obs_len()];
+    assert_eq!(out.len(), 10 + 16);
+    let target = trinav_core::Vec2::new(10.0, 0.0);
+    let pose = trinav_core::Pose2::new(0.0, 0.0, 0.0);
+    o.reset(0.0, pose, &[Some(1.0), None, None], target, 10.0, &mut out);
+    let front = beams[0].body_point(1.0).norm() / 2.0;
+    assert!((out[10] as f64 - front).abs() < 1e-6, "sector 0 holds the front return: {}", out[10]);
+    assert!(out[11..].iter().all(|&v| v == 1.0), "every other sector is empty");
+    // Turned a quarter left, the same return lies to the right: sector 12 of 16.
+    let turned = trinav_core::Pose2::new(0.0, 0.0, std::f64::consts::FRAC_PI_2);
+    for k in 1..=10 {
+        o.observe(0.1 * k as f64, turned, &[None, None, None], target, &mut out);
+    }
+    assert!((out[10 + 12] as f64 - front).abs() < 1e-6, "remembered on the right after 1 s");
+    assert_eq!(out[10], 1.0);
+    o.observe(1.1, turned, &[None, None, None], target, &mut out);
+    assert!(out[10..].iter().all(|&v| v == 1.0), "forgotten after duration_s");
+
+    for (bad, field) in [
+        (MemoryRanges { sectors: 3, ..Default::default() }, "memory_ranges.sectors"),
+        (MemoryRanges { duration_s: 0.0, ..Default::default() }, "memory_ranges.duration_s"),
+        (MemoryRanges { reach_m: 25.0, ..Default::default() }, "memory_ranges.reach_m"),
+        (MemoryRanges { max_points: 0, ..Default::default() }, "memory_ranges.max_points"),
+    ] {
+        let cfg = NavEnvConfig { memory_ranges: Some(bad), ..NavEnvConfig::default() };
+        assert_eq!(cfg.validate().unwrap_err().field, field);
+    }
 }

@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 use trinav_core::{
     error::{check_range, ConfigError},
-    PlannerInput, Vec2,
+    Beam, PlannerInput, Pose2, RangeReading, Vec2,
 };
 
 /// Configuration of [`HitMemory`].
@@ -82,7 +82,12 @@ impl HitMemory {
     /// A time that goes backwards (a new episode without [`HitMemory::clear`]) clears the
     /// memory first.
     pub fn update(&mut self, input: &PlannerInput<'_>) {
-        let t = input.t;
+        self.add(input.t, input.pose, input.beams, input.ranges);
+    }
+
+    /// [`HitMemory::update`] from its parts: the readings `ranges` of `beams` (body frame)
+    /// taken at time `t` (s) from `pose`.
+    pub fn add(&mut self, t: f64, pose: Pose2, beams: &[Beam], ranges: &[RangeReading]) {
         if t < self.last_t {
             self.points.clear();
         }
@@ -91,12 +96,12 @@ impl HitMemory {
         // nothing older than the current step. The tolerance absorbs float error in t.
         let horizon = self.cfg.duration_s + 1e-9;
         self.points.retain(|h| t - h.t <= horizon && h.t < t);
-        for (beam, reading) in input.beams.iter().zip(input.ranges) {
+        for (beam, reading) in beams.iter().zip(ranges) {
             let Some(d) = *reading else { continue };
             if !d.is_finite() {
                 continue;
             }
-            let p = input.pose.body_to_world(beam.body_point(d));
+            let p = pose.body_to_world(beam.body_point(d));
             let merge2 = self.cfg.merge_distance_m * self.cfg.merge_distance_m;
             self.points.retain(|h| h.t == t || (h.p - p).norm2() > merge2);
             self.points.push(HitPoint { p, t });
