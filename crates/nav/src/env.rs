@@ -301,6 +301,13 @@ impl Env for NavEnv {
         }
     }
 
+    fn mirror(&self) -> Option<trinav_ppo::Mirror> {
+        // The worlds are drawn from mirror-symmetric distributions and the reward is
+        // symmetric; S-shape's sweep in training is the one part that is not.
+        let (obs_source, obs_sign) = self.observer.mirror()?;
+        Some(trinav_ppo::Mirror { obs_source, obs_sign, act_sign: vec![-1.0] })
+    }
+
     fn teacher_action(&mut self, out: &mut [f32]) -> bool {
         match (&mut self.teacher, &self.sim) {
             (Some(t), Some(sim)) if sim.termination().is_none() => {

@@ -4,11 +4,12 @@
 
 use crate::reward::GridTerm;
 use crate::state::{
-    obs_len, target_terms_signed, write_map_state, write_memory_ranges, write_nomap_state, write_ranges, MemoryRanges,
+    obs_len, target_terms_signed, write_map_state, write_memory_ranges, write_nomap_state, write_ranges,
+    MemoryRanges,
 };
-use trinav_planners::HitMemory;
 use trinav_core::{Beam, Pose2, RangeReading, Vec2};
 use trinav_grid::{BeamSample, GridConfig, GridError, GridMap, TargetCombine};
+use trinav_planners::HitMemory;
 
 /// What one observation step measured, in full precision, for the reward.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -162,6 +163,64 @@ impl Observer {
         self.history * self.beams.len()
             + usize::from(self.previous_command)
             + self.memory.as_ref().map_or(0, |(c, _)| c.sectors)
+    }
+
+    /// The state's left-right reflection: component `i` of the mirrored state is
+    /// `sign[i]` times component `source[i]` (the grid's columns reversed, left and right
+    /// beams swapped, a signed bearing and the previous command negated, the remembered
+    /// sectors reversed), or `None` when the beams have no mirror image of each other.
+    pub fn mirror(&self) -> Option<(Vec<usize>, Vec<f32>)> {
+        let nb = self.beams.len();
+        let mut beam_of = Vec::with_capacity(nb);
+        for b in &self.beams {
+            let twin = self.beams.iter().position(|c| {
+                trinav_core::angle::wrap_angle(c.angle + b.angle).abs() < 1e-9
+                    && (c.mount_x - b.mount_x).abs() < 1e-9
+                    && (c.mount_y + b.mount_y).abs() < 1e-9
+            })?;
+            beam_of.push(twin);
+        }
+        let (mut source, mut sign) = (Vec::new(), Vec::new());
+        let mut push = |src: usize, sg: f32| {
+            source.push(src);
+            sign.push(sg);
+        };
+        let psi = if self.signed_bearing { -1.0 } else { 1.0 };
+        let ranges = |push: &mut dyn FnMut(usize, f32), at: usize| {
+            for &q in &beam_of {
+                push(at + q, 1.0);
+            }
+        };
+        let mut at = 0;
+        if let Some(g) = &self.grid {
+            let m = g.config().reduce_to;
+            for i in 0..m {
+                for j in 0..m {
+                    push(i * m + (m - 1 - j), 1.0);
+                }
+            }
+            at = m * m;
+        }
+        for (k, sg) in [1.0, psi, 1.0, psi].into_iter().enumerate() {
+            push(at + k, sg);
+        }
+        at += 4;
+        let range_rows = if self.grid.is_none() || self.map_ranges { 2 } else { 0 } + self.history;
+        for _ in 0..range_rows {
+            ranges(&mut push, at);
+            at += nb;
+        }
+        if self.previous_command {
+            push(at, -1.0);
+            at += 1;
+        }
+        if let Some((c, _)) = &self.memory {
+            for k in 0..c.sectors {
+                push(at + (c.sectors - k) % c.sectors, 1.0);
+            }
+        }
+        debug_assert_eq!(source.len(), self.obs_len());
+        Some((source, sign))
     }
 
     /// (l, Psi as the state shows it, |e| / pi for the reward).

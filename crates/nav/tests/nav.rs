@@ -704,3 +704,63 @@ fn remembered_ranges_keep_a_return_in_its_sector_until_it_expires() {
         assert_eq!(cfg.validate().unwrap_err().field, field);
     }
 }
+
+/// The observer's reflection maps the state of a flight to the state of its mirror image
+/// (world reflected in the x axis): grid, bearing, ranges, previous command and
+/// remembered sectors alike.
+#[test]
+fn the_mirror_of_a_state_is_the_state_of_the_mirrored_flight() {
+    use trinav_core::{Pose2, Vec2};
+    let beams = Beam::default_three();
+    let grid = GridConfig { coverage_m: 4.0, target_sigma_cells: Some(4.0), ..Default::default() };
+    let make = || {
+        trinav_nav::Observer::new(Some(grid.clone()), &beams, 4.0)
+            .unwrap()
+            .with_signed_bearing(true)
+            .with_ranges_after_map(true)
+            .with_range_history(1)
+            .with_previous_command(true, 1.0)
+            .with_memory_ranges(Some(Default::default()))
+            .unwrap()
+    };
+    let (mut a, mut b) = (make(), make());
+    let (source, sign) = a.mirror().unwrap();
+    let n = a.obs_len();
+    assert_eq!((source.len(), n), (n, 64 + 4 + 6 + 3 + 1 + 16));
+    let m = trinav_ppo::Mirror { obs_source: source.clone(), obs_sign: sign.clone(), act_sign: vec![-1.0] };
+    m.validate(n, 1).unwrap();
+    let (mut oa, mut ob) = (vec![0.0; n], vec![0.0; n]);
+    let target = Vec2::new(3.0, 1.0);
+    let flip = |v: Vec2| Vec2::new(v.x, -v.y);
+    let mut pose = Pose2::new(0.0, 0.0, 0.2);
+    let mirror_pose = |p: Pose2| Pose2::new(p.x, -p.y, -p.yaw);
+    // Readings of the flight: something on the left, then ahead, then nothing.
+    let readings =
+        [[None, Some(0.8), None], [Some(1.5), Some(0.7), None], [Some(1.2), None, None], [None, None, None]];
+    let swap = |r: [Option<f64>; 3]| [r[0], r[2], r[1]];
+    a.reset(0.0, pose, &readings[0], target, 10.0, &mut oa);
+    b.reset(0.0, mirror_pose(pose), &swap(readings[0]), flip(target), 10.0, &mut ob);
+    let reflected = |oa: &[f32]| (0..n).map(|i| sign[i] * oa[source[i]]).collect::<Vec<f32>>();
+    let close = |x: &[f32], y: &[f32]| x.iter().zip(y).all(|(p, q)| (p - q).abs() < 1e-6);
+    assert!(close(&ob, &reflected(&oa)), "the first states mirror (to rounding)");
+    for k in 1..12 {
+        let r = 0.3 + 0.05 * k as f64;
+        a.set_last_command(r);
+        b.set_last_command(-r);
+        pose = Pose2::new(pose.x + 0.05 * pose.yaw.cos(), pose.y + 0.05 * pose.yaw.sin(), pose.yaw + 0.1 * r);
+        let rd = readings[k.min(3)];
+        let t = 0.1 * k as f64;
+        a.observe(t, pose, &rd, target, &mut oa);
+        b.observe(t, mirror_pose(pose), &swap(rd), flip(target), &mut ob);
+        let want = reflected(&oa);
+        // The grid's resampling as it moves (Algorithm 1's shift and rotation on the cell
+        // lattice) is not exactly mirror-symmetric, so the grid part agrees in the large;
+        // everything else is exact.
+        assert!(close(&ob[64..], &want[64..]), "step {k}: {:?} against {:?}", &ob[64..], &want[64..]);
+        let gap: f32 = ob[..64].iter().zip(&want[..64]).map(|(x, y)| (x - y).abs()).sum();
+        let mass: f32 = want[..64].iter().sum();
+        assert!(gap < 0.1 * mass, "step {k}: grid gap {gap} of mass {mass}");
+    }
+    assert!(oa[84..].iter().any(|&v| v < 1.0), "the memory holds the returns");
+    assert!(oa[..64].iter().any(|&v| v != 0.0), "the grid holds marks");
+}

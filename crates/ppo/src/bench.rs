@@ -30,6 +30,8 @@ pub fn gradient_step_us(cfg: &PpoConfig, obs_dim: usize, act_dim: usize, iters: 
         teacher: Vec::new(),
         teacher_w: Vec::new(),
         critic_obs: Vec::new(),
+        actor_obs: Vec::new(),
+        act_sign: Vec::new(),
     };
     let c = LossCoefs {
         clip: cfg.clip_range as f32,
@@ -37,6 +39,7 @@ pub fn gradient_step_us(cfg: &PpoConfig, obs_dim: usize, act_dim: usize, iters: 
         ent_coef: cfg.ent_coef as f32,
         vf_coef: cfg.vf_coef as f32,
         bc: 0.0,
+        mirror: 0.0,
         bc_nll: false,
         ppo_w: 1.0,
     };

@@ -131,6 +131,14 @@ pub struct PpoConfig {
     /// false (both terms at full weight from the start).
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub bc_handover: bool,
+    /// Weight of the mirror term `mirror_coef * mean (mu(s) - m_a(mu(m(s))))^2` in the
+    /// actor loss, over every state of the rollout: the policy is pulled towards
+    /// commuting with the environment's reflection `m` ([`crate::Env::mirror`]; for a
+    /// navigation task, a left-right mirror image of the state asks for the opposite
+    /// turn), so a state that is its own mirror image gets no turn. The gradient flows
+    /// through both means. 0 (the default) is none; range [0, 1000].
+    #[serde(skip_serializing_if = "is_zero")]
+    pub mirror_coef: f64,
 }
 
 /// Form of the imitation term ([`PpoConfig::bc_objective`]).
@@ -202,6 +210,7 @@ impl PpoConfig {
             bc_anneal_frac: 1.0,
             bc_objective: BcObjective::Mse,
             bc_handover: false,
+            mirror_coef: 0.0,
         }
     }
 
@@ -337,6 +346,7 @@ impl PpoConfig {
 
     fn validate_imitation(&self) -> Result<(), ConfigError> {
         range("bc_coef", self.bc_coef, 0.0, 1000.0)?;
+        range("mirror_coef", self.mirror_coef, 0.0, 1000.0)?;
         if !(self.bc_anneal_frac > 0.0 && self.bc_anneal_frac <= 1.0) {
             return Err(ConfigError::new(
                 "bc_anneal_frac",

@@ -71,6 +71,53 @@ pub trait Env: Send {
     fn set_training_progress(&mut self, frac: f64) {
         let _ = frac;
     }
+    /// The environment's mirror symmetry, if it has one (default none): reflecting a
+    /// state reflects the best action (a left-right reflection of a navigation task).
+    /// Used by the mirror term (`PpoConfig::mirror_coef`).
+    fn mirror(&self) -> Option<Mirror> {
+        None
+    }
+}
+
+/// A mirror symmetry of an environment's raw observations and actions: the reflection
+/// of observation `x` is `x'[i] = obs_sign[i] * x[obs_source[i]]`, that of action `a` is
+/// `a'[j] = act_sign[j] * a[j]`. A reflection applied twice is the identity.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mirror {
+    /// Where each component of the reflected observation comes from.
+    pub obs_source: Vec<usize>,
+    /// Its sign (+1 or -1).
+    pub obs_sign: Vec<f32>,
+    /// Each action component's sign under the reflection (+1 or -1).
+    pub act_sign: Vec<f32>,
+}
+
+impl Mirror {
+    /// Checks the sizes, the signs and that the reflection is its own inverse.
+    pub fn validate(&self, obs_dim: usize, act_dim: usize) -> Result<(), String> {
+        if self.obs_source.len() != obs_dim
+            || self.obs_sign.len() != obs_dim
+            || self.act_sign.len() != act_dim
+        {
+            return Err(format!(
+                "mirror: {} sources, {} observation signs and {} action signs for {obs_dim} observations and {act_dim} actions",
+                self.obs_source.len(),
+                self.obs_sign.len(),
+                self.act_sign.len()
+            ));
+        }
+        if self.obs_sign.iter().chain(&self.act_sign).any(|s| *s != 1.0 && *s != -1.0) {
+            return Err("mirror: every sign must be +1 or -1".into());
+        }
+        for (i, &k) in self.obs_source.iter().enumerate() {
+            if k >= obs_dim || self.obs_source[k] != i || self.obs_sign[k] != self.obs_sign[i] {
+                return Err(format!(
+                    "mirror: component {i} is not mapped back to itself by a second reflection"
+                ));
+            }
+        }
+        Ok(())
+    }
 }
 
 impl<E: Env + ?Sized> Env for Box<E> {
@@ -103,6 +150,9 @@ impl<E: Env + ?Sized> Env for Box<E> {
     }
     fn set_training_progress(&mut self, frac: f64) {
         (**self).set_training_progress(frac)
+    }
+    fn mirror(&self) -> Option<Mirror> {
+        (**self).mirror()
     }
 }
 

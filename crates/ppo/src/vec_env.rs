@@ -162,6 +162,7 @@ const AUTO_PROBE_CALLS: u32 = 64;
 /// N environments with auto-reset.
 pub struct VecEnv {
     slots: Vec<Slot>,
+    mirror: Option<crate::env::Mirror>,
     obs_dim: usize,
     act_dim: usize,
     extra_dim: usize,
@@ -228,8 +229,16 @@ impl VecEnv {
         }
         let (obs_dim, act_dim, low, high, extra_dim) =
             dims.ok_or_else(|| PpoError::Env("need at least one env".into()))?;
+        let mirror = slots[0].env.mirror();
+        if let Some(m) = &mirror {
+            m.validate(obs_dim, act_dim).map_err(|e| PpoError::Env(format!("env 0: {e}")))?;
+        }
+        if let Some(i) = slots.iter().position(|s| s.env.mirror() != mirror) {
+            return Err(PpoError::Env(format!("env {i} has another mirror symmetry than env 0")));
+        }
         Ok(VecEnv {
             slots,
+            mirror,
             obs_dim,
             act_dim,
             extra_dim,
@@ -240,6 +249,11 @@ impl VecEnv {
             probe_secs: 0.0,
             auto_parallel: None,
         })
+    }
+
+    /// The envs' mirror symmetry ([`crate::Env::mirror`]), if they have one.
+    pub fn mirror(&self) -> Option<&crate::env::Mirror> {
+        self.mirror.as_ref()
     }
 
     /// Number of envs.

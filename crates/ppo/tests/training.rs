@@ -492,3 +492,76 @@ fn training_progress_reaches_every_env_before_each_rollout_and_resumes_exactly()
     }
     assert!(straight.params() == resumed.params(), "weights differ after resume");
 }
+
+/// `Imitate` with a teacher biased to one side (`0.6 x + 0.3`) and the reflection
+/// x -> -x, a -> -a: the mirror term pulls the policy towards the teacher's odd part.
+struct Biased(Imitate);
+
+impl Env for Biased {
+    fn obs_dim(&self) -> usize {
+        1
+    }
+    fn act_dim(&self) -> usize {
+        1
+    }
+    fn action_low(&self) -> Vec<f32> {
+        vec![-1.0]
+    }
+    fn action_high(&self) -> Vec<f32> {
+        vec![1.0]
+    }
+    fn reset(&mut self, seed: u64, obs: &mut [f32]) {
+        self.0.reset(seed, obs)
+    }
+    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> trinav_ppo::Step {
+        self.0.step(action, obs)
+    }
+    fn teacher_action(&mut self, out: &mut [f32]) -> bool {
+        out[0] = 0.6 * self.0.x + 0.3;
+        true
+    }
+    fn mirror(&self) -> Option<trinav_ppo::Mirror> {
+        Some(trinav_ppo::Mirror { obs_source: vec![0], obs_sign: vec![-1.0], act_sign: vec![-1.0] })
+    }
+}
+
+#[test]
+fn the_mirror_term_pulls_the_policy_towards_commuting_with_the_reflection() {
+    let factory = || {
+        Box::new(|_i: usize| Box::new(Biased(Imitate::new())) as Box<dyn Env>) as Box<trinav_ppo::EnvFactory>
+    };
+    let cfg = |mirror_coef: f64| PpoConfig { bc_coef: 2.0, mirror_coef, ent_coef: 0.0, ..small_cfg() };
+    let total = 40 * 3 * 64;
+    let mut with = Trainer::new(cfg(2.0), factory(), None, 5).unwrap();
+    let mut without = Trainer::new(cfg(0.0), factory(), None, 5).unwrap();
+    for _ in 0..40 {
+        with.update(total).unwrap();
+        without.update(total).unwrap();
+    }
+    // Imitation alone learns the bias; with the mirror term (weight 2 against the
+    // imitation's 2) the best compromise at x = 0 is 0.3 / 5 = 0.06, and the means at x
+    // and -x are close to opposite.
+    let at0 = |t: &Trainer| mean_action(t, 0.0);
+    assert!(at0(&without) > 0.2, "imitation alone: {}", at0(&without));
+    assert!(at0(&with).abs() < 0.12, "with the mirror term: {}", at0(&with));
+    let odd = mean_action(&with, 0.7) + mean_action(&with, -0.7);
+    assert!(odd.abs() < 0.25, "mu(0.7) + mu(-0.7) = {odd}");
+    // An environment without a mirror symmetry refuses the term by name.
+    let e = match Trainer::new(cfg(1.0), imitate_factory(), None, 5) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("accepted mirror_coef without a mirror"),
+    };
+    assert!(e.contains("mirror_coef"), "{e}");
+    let e = PpoConfig { mirror_coef: -1.0, ..PpoConfig::paper() }.validate().unwrap_err();
+    assert_eq!(e.field, "mirror_coef");
+    assert!(!PpoConfig::paper().to_toml_string().contains("mirror"));
+    // A reflection that is not its own inverse is refused.
+    let bad = trinav_ppo::Mirror { obs_source: vec![1, 2, 0], obs_sign: vec![1.0; 3], act_sign: vec![-1.0] };
+    assert!(bad.validate(3, 1).is_err());
+    let good = trinav_ppo::Mirror {
+        obs_source: vec![1, 0, 2],
+        obs_sign: vec![1.0, 1.0, -1.0],
+        act_sign: vec![-1.0],
+    };
+    good.validate(3, 1).unwrap();
+}

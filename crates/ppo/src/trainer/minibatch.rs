@@ -16,6 +16,8 @@ pub(crate) struct LossCoefs {
     pub vf_coef: f32,
     /// Current weight of the imitation term (0: none).
     pub bc: f32,
+    /// Weight of the mirror term (0: none; then [`Minibatch::actor_obs`] is unused).
+    pub mirror: f32,
     /// The imitation term is the teacher action's negative log-likelihood (else the
     /// squared gap of the mean).
     pub bc_nll: bool,
@@ -33,6 +35,7 @@ pub(crate) struct MbStats {
     pub approx_kl: f64,
     pub clip_fraction: f64,
     pub bc_loss: f64,
+    pub mirror_loss: f64,
 }
 
 impl MbStats {
@@ -45,6 +48,7 @@ impl MbStats {
         self.clip_fraction += s.clip_fraction;
         self.approx_kl += s.approx_kl;
         self.bc_loss += s.bc_loss;
+        self.mirror_loss += s.mirror_loss;
     }
 }
 
@@ -64,6 +68,10 @@ pub(crate) struct Minibatch {
     /// The critic's input rows `[obs | privileged features]` (asymmetric critic only;
     /// empty: the critic reads `obs`).
     pub critic_obs: Vec<f32>,
+    /// With the mirror term: the actor's input, `obs` followed by each row's reflection
+    /// (normalised like `obs`), and the actions' signs under the reflection.
+    pub actor_obs: Vec<f32>,
+    pub act_sign: Vec<f32>,
 }
 
 impl Minibatch {
@@ -145,6 +153,7 @@ struct ActorStats {
     approx_kl: f64,
     clip_fraction: f64,
     bc_loss: f64,
+    mirror_loss: f64,
 }
 
 /// Loss and full gradient of one minibatch (actor and critic on two rayon tasks; each
@@ -170,10 +179,12 @@ pub(crate) fn minibatch_gradient(
         entropy_loss: a.entropy_loss,
         loss: c.ppo_w as f64 * (a.pg_loss + c.ent_coef as f64 * a.entropy_loss)
             + c.vf_coef as f64 * value_loss
-            + c.bc as f64 * a.bc_loss,
+            + c.bc as f64 * a.bc_loss
+            + c.mirror as f64 * a.mirror_loss,
         approx_kl: a.approx_kl,
         clip_fraction: a.clip_fraction,
         bc_loss: a.bc_loss,
+        mirror_loss: a.mirror_loss,
     }
 }
 
@@ -188,7 +199,10 @@ fn actor_loss_grad(
     (wa, inv_var): (&mut MlpWorkspace, &mut [f32]),
 ) -> ActorStats {
     let b = mb.returns.len();
-    model.actor.forward(pa, &mb.obs, b, wa);
+    // With the mirror term the actor runs once over the states and their reflections;
+    // the terms below read rows 0..b, the mirror term also rows b..2b.
+    let (x, rows) = if c.mirror > 0.0 { (&mb.actor_obs[..], 2 * b) } else { (&mb.obs[..], b) };
+    model.actor.forward(pa, x, rows, wa);
     for (iv, ls) in inv_var.iter_mut().zip(pls) {
         *iv = (-2.0 * ls).exp();
     }
@@ -196,17 +210,19 @@ fn actor_loss_grad(
     let terms = ActorTerms { mb, c, pls, inv_var };
     let (pg_sum, kl, clipped) = terms.surrogate_grad(wa, gls);
     let bc_sum = if c.bc > 0.0 { terms.imitation_grad(wa, gls) } else { 0.0 };
+    let mirror_sum = if c.mirror > 0.0 { terms.mirror_grad(wa) } else { 0.0 };
     let entropy = gaussian_entropy(pls);
     for g in gls.iter_mut() {
         *g -= c.ent_coef * c.ppo_w;
     }
-    model.actor.backward(pa, &mb.obs, wa, ga);
+    model.actor.backward(pa, x, wa, ga);
     ActorStats {
         pg_loss: -pg_sum / b as f64,
         entropy_loss: -(entropy as f64),
         approx_kl: kl / b as f64,
         clip_fraction: clipped as f64 / b as f64,
         bc_loss: bc_sum / b as f64,
+        mirror_loss: mirror_sum / b as f64,
     }
 }
 
@@ -279,6 +295,26 @@ impl ActorTerms<'_> {
             }
         }
         bc_sum
+    }
+
+    /// Gradient of `mirror * mean_i |mu(s_i) - sign * mu(m(s_i))|^2` with respect to both
+    /// means (the reflections' rows b..2b of the output are written, the states' rows
+    /// added to). Returns the sum of the squared gaps.
+    fn mirror_grad(&self, wa: &mut MlpWorkspace) -> f64 {
+        let ActorTerms { mb, c, pls, .. } = *self;
+        let (a, b) = (pls.len(), mb.returns.len());
+        let k = 2.0 * c.mirror / b as f32;
+        let mut sum = 0.0f64;
+        for i in 0..b {
+            for j in 0..a {
+                let s = mb.act_sign[j];
+                let d = wa.output()[i * a + j] - s * wa.output()[(b + i) * a + j];
+                sum += (d * d) as f64;
+                wa.output_grad_mut()[i * a + j] += k * d;
+                wa.output_grad_mut()[(b + i) * a + j] = -k * d * s;
+            }
+        }
+        sum
     }
 }
 

@@ -80,6 +80,15 @@ impl Trainer {
         cfg.validate()?;
         let venv = VecEnv::new(&*make_env, cfg.n_envs, seed)?;
         let (od, ad, pd) = (venv.obs_dim(), venv.act_dim(), venv.extra_dim());
+        if cfg.mirror_coef > 0.0 && venv.mirror().is_none() {
+            return Err(PpoError::Config(crate::error::ConfigError::new(
+                "mirror_coef",
+                format!(
+                    "is {} but the environment has no mirror symmetry (Env::mirror); set it to 0",
+                    cfg.mirror_coef
+                ),
+            )));
+        }
         let eval_env = make_eval_env.map(|f| f(0));
         if let Some(e) = &eval_env {
             if e.obs_dim() != od || e.act_dim() != ad {

@@ -42,7 +42,13 @@ fn minibatch_gradient_matches_finite_differences() {
         returns: (0..b).map(|_| rng.random_range(-1.0..1.0)).collect(),
         teacher: (0..b * 2).map(|_| rng.random_range(-1.0..1.0)).collect(),
         teacher_w: (0..b).map(|i| if i % 3 == 1 { 0.0 } else { 1.0 }).collect(),
+        actor_obs: Vec::new(),
+        act_sign: vec![-1.0, 1.0],
     };
+    // The mirror term reads each state's reflection (here: the first two components
+    // swapped, the third negated) after the states.
+    let reflected: Vec<f32> = mb.obs.chunks_exact(3).flat_map(|r| [r[1], r[0], -r[2]]).collect();
+    mb.actor_obs = mb.obs.iter().chain(&reflected).copied().collect();
     // Old log-probs: current ones shifted so ratios fall well inside and well outside
     // the clip range (away from the kinks at 1 +- clip).
     let mut ws = model.actor.workspace(b);
@@ -55,15 +61,18 @@ fn minibatch_gradient_matches_finite_differences() {
         );
         mb.old_log_prob[i] = lp - [0.0, 0.5, -0.5, 0.05, -0.6, 0.7, 0.02, -0.04][i];
     }
-    // The imitation term (bc > 0, some samples unlabelled) is part of the checked loss.
+    // The imitation term (bc > 0, some samples unlabelled) and the mirror term are part of
+    // the checked loss.
     let cases = [
-        (None, 0.0, false, 1.0),
-        (Some(0.3f32), 0.0, false, 1.0),
-        (None, 0.7f32, false, 1.0),
-        (None, 0.7, true, 0.4),
+        (None, 0.0, false, 1.0, 0.0),
+        (Some(0.3f32), 0.0, false, 1.0, 0.0),
+        (None, 0.7f32, false, 1.0, 0.0),
+        (None, 0.7, true, 0.4, 0.0),
+        (None, 0.0, false, 1.0, 0.6f32),
+        (None, 0.7, false, 1.0, 0.6),
     ];
-    for (clip_vf, bc, bc_nll, ppo_w) in cases {
-        let c = LossCoefs { clip: 0.2, clip_vf, ent_coef: 0.05, vf_coef: 0.5, bc, bc_nll, ppo_w };
+    for (clip_vf, bc, bc_nll, ppo_w, mirror) in cases {
+        let c = LossCoefs { clip: 0.2, clip_vf, ent_coef: 0.05, vf_coef: 0.5, bc, mirror, bc_nll, ppo_w };
         let mut gws = GradWorkspace::new(&model, b);
         let mut grads = vec![0.0; params.len()];
         minibatch_gradient(&model, &params, &mb, c, &mut gws, &mut grads);

@@ -161,6 +161,19 @@ impl Trainer {
         let (od, ad, pd) = (self.venv.obs_dim(), self.venv.act_dim(), self.extra.dim);
         let b = &mut self.batch;
         b.mb.gather(&self.buf, &b.indices[range], od, ad, pd, imitate);
+        if let (true, Some(m)) = (self.cfg.mirror_coef > 0.0, self.venv.mirror()) {
+            let rms = self.cfg.normalize_obs.then_some(&self.obs_rms);
+            reflect_rows(
+                &b.mb.obs,
+                od,
+                m,
+                rms,
+                self.cfg.clip_obs,
+                self.cfg.norm_epsilon,
+                &mut b.mb.actor_obs,
+            );
+            b.mb.act_sign.clone_from(&m.act_sign);
+        }
         if self.cfg.normalize_advantage {
             normalize_advantages(&mut b.mb.advantages);
         }
@@ -201,6 +214,7 @@ impl Trainer {
             ent_coef: self.cfg.ent_coef as f32,
             vf_coef: self.cfg.vf_coef as f32,
             bc: bc as f32,
+            mirror: self.cfg.mirror_coef as f32,
             bc_nll: self.cfg.bc_objective == BcObjective::Nll,
             ppo_w: if self.cfg.bc_handover && self.cfg.bc_coef > 0.0 {
                 (1.0 - bc / self.cfg.bc_coef) as f32
@@ -230,5 +244,36 @@ impl Trainer {
         }
         let horizon = (self.cfg.bc_anneal_frac * self.progress.total_timesteps.max(1) as f64).max(1.0);
         self.cfg.bc_coef * (1.0 - self.progress.num_timesteps as f64 / horizon).max(0.0)
+    }
+}
+
+/// `obs` (rows of `od`, normalised by `rms` when given) followed by each row's reflection
+/// under `m`, into `out`. The reflection acts on raw observations, so a normalised row is
+/// un-normalised with the current statistics, reflected and normalised again (clipped to
+/// `clip`); without normalisation it is reflected as it is.
+fn reflect_rows(
+    obs: &[f32],
+    od: usize,
+    m: &crate::env::Mirror,
+    rms: Option<&crate::normalize::RunningMeanStd>,
+    clip: f64,
+    eps: f64,
+    out: &mut Vec<f32>,
+) {
+    out.clear();
+    out.extend_from_slice(obs);
+    for row in obs.chunks_exact(od) {
+        for i in 0..od {
+            let k = m.obs_source[i];
+            let v = match rms {
+                Some(r) => {
+                    let raw = row[k] as f64 * (r.var[k] + eps).sqrt() + r.mean[k];
+                    ((m.obs_sign[i] as f64 * raw - r.mean[i]) / (r.var[i] + eps).sqrt()).clamp(-clip, clip)
+                        as f32
+                }
+                None => m.obs_sign[i] * row[k],
+            };
+            out.push(v);
+        }
     }
 }
