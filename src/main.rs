@@ -32,6 +32,9 @@ enum Command {
     Eval(cmd::eval::Args),
     /// Fit the suite's layout rules to the paper's path lengths and clearances.
     Calibrate(cmd::calibrate::Args),
+    /// Reaction checks: does a planner turn at a wall ahead, away from a close side
+    /// reading, hold with nothing seen, pass a cylinder on the line?
+    React(cmd::react::Args),
     /// Regenerate every table and figure of the paper into one report.
     Reproduce(cmd::reproduce::Args),
     /// Micro-benchmarks that users can run on their own machine.
@@ -57,6 +60,7 @@ fn main() -> std::process::ExitCode {
         Command::Train(a) => cmd::train::run(a),
         Command::Eval(a) => cmd::eval::run(a),
         Command::Calibrate(a) => cmd::calibrate::run(a),
+        Command::React(a) => cmd::react::run(a),
         Command::Reproduce(a) => cmd::reproduce::run(a),
         Command::Bench(a) => cmd::bench::run(a),
         Command::Fly(a) => cmd::fly::run(a),

@@ -7,6 +7,7 @@ pub mod eval;
 pub mod fly;
 pub mod grid;
 pub mod progress;
+pub mod react;
 pub mod reproduce;
 pub mod scenario;
 pub mod simulate;

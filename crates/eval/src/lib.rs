@@ -8,6 +8,7 @@ pub mod manifest;
 pub mod method;
 pub mod metrics;
 pub mod paper;
+pub mod reactions;
 pub mod registry;
 pub mod reproduce;
 pub mod runner;
