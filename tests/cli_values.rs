@@ -58,3 +58,18 @@ fn help_lists_the_allowed_values() {
     let o = run(&["grid", "-h"]);
     assert!(String::from_utf8_lossy(&o.stdout).contains("[possible values: faithful, fast]"));
 }
+
+#[test]
+fn react_prints_the_checks_and_refuses_an_unknown_planner_by_name() {
+    let o = run(&["react", "--methods", "goal,oracle"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("| goal | FAIL") && out.contains("| oracle | pass"), "{out}");
+    assert!(out.contains("3 of 8 checks failed"), "{out}");
+    let strict = run(&["react", "--methods", "goal", "--strict"]);
+    assert!(!strict.status.success());
+    let o = run(&["react", "--methods", "oracle,bogus"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("--methods: `bogus`"), "{err}");
+    assert!(o.stdout.is_empty(), "nothing flown before the names are checked");
+}
