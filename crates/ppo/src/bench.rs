@@ -14,13 +14,15 @@ use crate::trainer::{minibatch_gradient, GradWorkspace, LossCoefs, Minibatch};
 use crate::{TrainOptions, Trainer};
 
 /// Mean time of one full gradient step (forward, loss, backward of actor and critic,
-/// global clip, Adam) on a minibatch of `cfg.batch_size`, in microseconds.
+/// global clip, Adam) on a minibatch of `cfg.batch_size`, in microseconds. With
+/// `cfg.mirror_coef > 0` the step includes the mirror term (the actor over the states and
+/// their reflections, here the observation reversed).
 pub fn gradient_step_us(cfg: &PpoConfig, obs_dim: usize, act_dim: usize, iters: usize) -> f64 {
     let model = ActorCritic::new(obs_dim, act_dim, cfg);
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let mut params = model.init_params(cfg, &mut rng);
     let b = cfg.batch_size;
-    let mb = Minibatch {
+    let mut mb = Minibatch {
         obs: (0..b * obs_dim).map(|_| rng.random_range(-1.0..1.0)).collect(),
         actions: (0..b * act_dim).map(|_| rng.random_range(-1.0..1.0)).collect(),
         old_log_prob: (0..b).map(|_| rng.random_range(-2.0..0.0)).collect(),
@@ -31,15 +33,19 @@ pub fn gradient_step_us(cfg: &PpoConfig, obs_dim: usize, act_dim: usize, iters: 
         teacher_w: Vec::new(),
         critic_obs: Vec::new(),
         actor_obs: Vec::new(),
-        act_sign: Vec::new(),
+        act_sign: vec![-1.0; act_dim],
     };
+    if cfg.mirror_coef > 0.0 {
+        let reflected: Vec<f32> = mb.obs.chunks_exact(obs_dim).flat_map(|r| r.iter().rev().copied()).collect();
+        mb.actor_obs = mb.obs.iter().chain(&reflected).copied().collect();
+    }
     let c = LossCoefs {
         clip: cfg.clip_range as f32,
         clip_vf: None,
         ent_coef: cfg.ent_coef as f32,
         vf_coef: cfg.vf_coef as f32,
         bc: 0.0,
-        mirror: 0.0,
+        mirror: cfg.mirror_coef as f32,
         bc_nll: false,
         ppo_w: 1.0,
     };
