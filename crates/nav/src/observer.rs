@@ -155,7 +155,7 @@ impl Observer {
         }
         if let Some((cfg, mem)) = &self.memory {
             let at = self.history * n + usize::from(self.previous_command);
-            write_memory_ranges(&mut out[at..at + cfg.sectors], mem.points(), pose, cfg.reach_m);
+            write_memory_ranges(&mut out[at..at + cfg.sectors], mem.points(), pose, cfg.reach_m, cfg.join_m);
         }
     }
 

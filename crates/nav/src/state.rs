@@ -82,11 +82,28 @@ pub struct MemoryRanges {
     /// Upper bound on the returns remembered, the oldest go first (range [1, 4096],
     /// default 1024).
     pub max_points: usize,
+    /// Each return is joined to the same beam's previous remembered return by a segment
+    /// when the two lie within this distance (m, range [0, 1], default 0: returns stay
+    /// isolated points). A beam sweeping along a wall leaves a chain of close returns, so
+    /// joined they read as the surface they came from rather than as points with gaps.
+    #[serde(skip_serializing_if = "is_zero_f64")]
+    pub join_m: f64,
+}
+
+fn is_zero_f64(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl Default for MemoryRanges {
     fn default() -> Self {
-        Self { sectors: 16, duration_s: 20.0, reach_m: 2.0, merge_distance_m: 0.05, max_points: 1024 }
+        Self {
+            sectors: 16,
+            duration_s: 20.0,
+            reach_m: 2.0,
+            merge_distance_m: 0.05,
+            max_points: 1024,
+            join_m: 0.0,
+        }
     }
 }
 
@@ -111,6 +128,12 @@ impl MemoryRanges {
                 format!("{} is outside the allowed range (0, 20]", self.reach_m),
             ));
         }
+        if !(0.0..=1.0).contains(&self.join_m) {
+            return Err(ConfigError::new(
+                "memory_ranges.join_m",
+                format!("{} is outside the allowed range [0, 1]", self.join_m),
+            ));
+        }
         self.hit_memory().validate("memory_ranges")
     }
 
@@ -125,18 +148,26 @@ impl MemoryRanges {
 }
 
 /// Writes the remembered ranges of `points` (world frame) seen from `pose` into `out`
-/// (one value per sector, see [`MemoryRanges`]).
-pub fn write_memory_ranges(out: &mut [f32], points: &[trinav_planners::HitPoint], pose: Pose2, reach_m: f64) {
+/// (one value per sector, see [`MemoryRanges`]); with `join_m > 0` the segments between
+/// successive returns of one beam that lie within `join_m` of each other count too
+/// (sampled every [`JOIN_STEP_M`]).
+pub fn write_memory_ranges(
+    out: &mut [f32],
+    points: &[trinav_planners::HitPoint],
+    pose: Pose2,
+    reach_m: f64,
+    join_m: f64,
+) {
     let k = out.len();
     let width = std::f64::consts::TAU / k as f64;
     let mut best = [reach_m; 64];
     let reach2 = reach_m * reach_m;
     let (sin, cos) = pose.yaw.sin_cos();
-    for h in points {
-        let (dx, dy) = (h.p.x - pose.x, h.p.y - pose.y);
+    let mut visit = |px: f64, py: f64| {
+        let (dx, dy) = (px - pose.x, py - pose.y);
         let d2 = dx * dx + dy * dy;
         if d2 >= reach2 {
-            continue;
+            return;
         }
         // Body frame, as Pose2::world_to_body, with the yaw's sine and cosine taken once.
         let (bx, by) = (cos * dx + sin * dy, -sin * dx + cos * dy);
@@ -145,11 +176,33 @@ pub fn write_memory_ranges(out: &mut [f32], points: &[trinav_planners::HitPoint]
         if d < best[s] {
             best[s] = d;
         }
+    };
+    // The same beam's previous return, by beam (points are in time order).
+    let beams = if join_m > 0.0 { points.iter().map(|h| h.beam + 1).max().unwrap_or(0) } else { 0 };
+    let mut last: Vec<Option<trinav_core::Vec2>> = vec![None; beams];
+    for h in points {
+        visit(h.p.x, h.p.y);
+        if join_m > 0.0 {
+            if let Some(q) = last[h.beam] {
+                let len = (h.p - q).norm();
+                if len <= join_m && len > JOIN_STEP_M {
+                    let n = (len / JOIN_STEP_M).ceil() as usize;
+                    for i in 1..n {
+                        let f = i as f64 / n as f64;
+                        visit(q.x + f * (h.p.x - q.x), q.y + f * (h.p.y - q.y));
+                    }
+                }
+            }
+            last[h.beam] = Some(h.p);
+        }
     }
     for (o, b) in out.iter_mut().zip(&best) {
         *o = (b / reach_m) as f32;
     }
 }
+
+/// Spacing of the samples along a joined segment (m).
+pub const JOIN_STEP_M: f64 = 0.05;
 
 /// Normalised range: reading / max range, "no return" = 1.
 pub fn normalised_range(r: RangeReading, max_range: f64) -> f32 {

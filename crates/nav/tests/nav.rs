@@ -665,6 +665,7 @@ fn the_smoothness_penalty_costs_each_change_of_command_and_nothing_else() {
 /// stays in its sector after the beam has moved off it, until it expires.
 #[test]
 fn remembered_ranges_keep_a_return_in_its_sector_until_it_expires() {
+    use trinav_core::{Pose2, Vec2};
     use trinav_nav::state::MemoryRanges;
     let mem = MemoryRanges { duration_s: 1.0, ..Default::default() };
     let cfg = NavEnvConfig { map_with_ranges: true, memory_ranges: Some(mem), ..NavEnvConfig::default() };
@@ -678,14 +679,14 @@ fn remembered_ranges_keep_a_return_in_its_sector_until_it_expires() {
     let mut o = trinav_nav::Observer::new(None, &beams, 4.0).unwrap().with_memory_ranges(Some(mem)).unwrap();
     let mut out = vec![0.0; o.obs_len()];
     assert_eq!(out.len(), 10 + 16);
-    let target = trinav_core::Vec2::new(10.0, 0.0);
-    let pose = trinav_core::Pose2::new(0.0, 0.0, 0.0);
+    let target = Vec2::new(10.0, 0.0);
+    let pose = Pose2::new(0.0, 0.0, 0.0);
     o.reset(0.0, pose, &[Some(1.0), None, None], target, 10.0, &mut out);
     let front = beams[0].body_point(1.0).norm() / 2.0;
     assert!((out[10] as f64 - front).abs() < 1e-6, "sector 0 holds the front return: {}", out[10]);
     assert!(out[11..].iter().all(|&v| v == 1.0), "every other sector is empty");
     // Turned a quarter left, the same return lies to the right: sector 12 of 16.
-    let turned = trinav_core::Pose2::new(0.0, 0.0, std::f64::consts::FRAC_PI_2);
+    let turned = Pose2::new(0.0, 0.0, std::f64::consts::FRAC_PI_2);
     for k in 1..=10 {
         o.observe(0.1 * k as f64, turned, &[None, None, None], target, &mut out);
     }
@@ -694,7 +695,25 @@ fn remembered_ranges_keep_a_return_in_its_sector_until_it_expires() {
     o.observe(1.1, turned, &[None, None, None], target, &mut out);
     assert!(out[10..].iter().all(|&v| v == 1.0), "forgotten after duration_s");
 
+    // Two successive returns of one beam 0.2 m apart, either side of sector 0: joined (0.25
+    // m), the segment between them fills sector 0 at 0.4 m; kept isolated, it stays empty.
+    use trinav_planners::HitPoint;
+    let pts = [
+        HitPoint { p: Vec2::new(0.4, 0.1), t: 0.0, beam: 0 },
+        HitPoint { p: Vec2::new(0.4, -0.1), t: 0.1, beam: 0 },
+    ];
+    let mut sectors = [0.0f32; 16];
+    let at_origin = Pose2::new(0.0, 0.0, 0.0);
+    trinav_nav::state::write_memory_ranges(&mut sectors, &pts, at_origin, 2.0, 0.0);
+    assert_eq!((sectors[0], sectors[1] < 1.0, sectors[15] < 1.0), (1.0, true, true));
+    trinav_nav::state::write_memory_ranges(&mut sectors, &pts, at_origin, 2.0, 0.25);
+    assert!((sectors[0] - 0.2).abs() < 1e-3, "joined: {}", sectors[0]);
+    let other_beam = [pts[0], HitPoint { beam: 1, ..pts[1] }];
+    trinav_nav::state::write_memory_ranges(&mut sectors, &other_beam, at_origin, 2.0, 0.25);
+    assert_eq!(sectors[0], 1.0, "returns of different beams are not joined");
+
     for (bad, field) in [
+        (MemoryRanges { join_m: 1.5, ..Default::default() }, "memory_ranges.join_m"),
         (MemoryRanges { sectors: 3, ..Default::default() }, "memory_ranges.sectors"),
         (MemoryRanges { duration_s: 0.0, ..Default::default() }, "memory_ranges.duration_s"),
         (MemoryRanges { reach_m: 25.0, ..Default::default() }, "memory_ranges.reach_m"),

@@ -54,6 +54,8 @@ pub struct HitPoint {
     pub p: Vec2,
     /// Episode time at which it was observed (s).
     pub t: f64,
+    /// Which beam returned it (index into the beams).
+    pub beam: usize,
 }
 
 /// World-frame hit points from the current and (optionally) recent range readings.
@@ -96,7 +98,7 @@ impl HitMemory {
         // nothing older than the current step. The tolerance absorbs float error in t.
         let horizon = self.cfg.duration_s + 1e-9;
         self.points.retain(|h| t - h.t <= horizon && h.t < t);
-        for (beam, reading) in beams.iter().zip(ranges) {
+        for (k, (beam, reading)) in beams.iter().zip(ranges).enumerate() {
             let Some(d) = *reading else { continue };
             if !d.is_finite() {
                 continue;
@@ -104,7 +106,7 @@ impl HitMemory {
             let p = pose.body_to_world(beam.body_point(d));
             let merge2 = self.cfg.merge_distance_m * self.cfg.merge_distance_m;
             self.points.retain(|h| h.t == t || (h.p - p).norm2() > merge2);
-            self.points.push(HitPoint { p, t });
+            self.points.push(HitPoint { p, t, beam: k });
         }
         if self.points.len() > self.cfg.max_points {
             // Points are appended in time order, so the oldest are at the front.

@@ -36,7 +36,8 @@ pub fn gradient_step_us(cfg: &PpoConfig, obs_dim: usize, act_dim: usize, iters: 
         act_sign: vec![-1.0; act_dim],
     };
     if cfg.mirror_coef > 0.0 {
-        let reflected: Vec<f32> = mb.obs.chunks_exact(obs_dim).flat_map(|r| r.iter().rev().copied()).collect();
+        let reflected: Vec<f32> =
+            mb.obs.chunks_exact(obs_dim).flat_map(|r| r.iter().rev().copied()).collect();
         mb.actor_obs = mb.obs.iter().chain(&reflected).copied().collect();
     }
     let c = LossCoefs {
