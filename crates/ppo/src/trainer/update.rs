@@ -92,6 +92,9 @@ pub(super) struct UpdateScratch {
     mb: Minibatch,
     /// The epoch's order of the rollout's samples.
     indices: Vec<usize>,
+    /// With the mirror term: every rollout state's reflection, normalised like the
+    /// rollout (the statistics do not change during an update, so once per update).
+    reflected: Vec<f32>,
 }
 
 impl UpdateScratch {
@@ -100,6 +103,7 @@ impl UpdateScratch {
             grad_ws: GradWorkspace::new(model, cfg.batch_size),
             mb: Minibatch::default(),
             indices: (0..cfg.rollout_size()).collect(),
+            reflected: Vec::new(),
         }
     }
 
@@ -120,6 +124,11 @@ impl Trainer {
         let coefs = self.loss_coefs();
         let (mut sums, mut count) = (MbStats::default(), 0usize);
         let mut last_loss = 0.0;
+        if let (true, Some(m)) = (self.cfg.mirror_coef > 0.0, self.venv.mirror()) {
+            let rms = self.cfg.normalize_obs.then_some(&self.obs_rms);
+            let (clip, eps) = (self.cfg.clip_obs, self.cfg.norm_epsilon);
+            reflect_rows(&self.buf.obs, self.venv.obs_dim(), m, rms, clip, eps, &mut self.batch.reflected);
+        }
         'epochs: for _epoch in 0..self.cfg.n_epochs {
             self.batch.shuffle(&mut self.rng);
             for chunk_start in (0..self.batch.indices.len()).step_by(self.cfg.batch_size) {
@@ -160,18 +169,14 @@ impl Trainer {
     fn fill_minibatch(&mut self, range: std::ops::Range<usize>, imitate: bool) {
         let (od, ad, pd) = (self.venv.obs_dim(), self.venv.act_dim(), self.extra.dim);
         let b = &mut self.batch;
-        b.mb.gather(&self.buf, &b.indices[range], od, ad, pd, imitate);
+        b.mb.gather(&self.buf, &b.indices[range.clone()], od, ad, pd, imitate);
         if let (true, Some(m)) = (self.cfg.mirror_coef > 0.0, self.venv.mirror()) {
-            let rms = self.cfg.normalize_obs.then_some(&self.obs_rms);
-            reflect_rows(
-                &b.mb.obs,
-                od,
-                m,
-                rms,
-                self.cfg.clip_obs,
-                self.cfg.norm_epsilon,
-                &mut b.mb.actor_obs,
-            );
+            // The actor's input: the states, then their reflections in the same order.
+            b.mb.actor_obs.clear();
+            b.mb.actor_obs.extend_from_slice(&b.mb.obs);
+            for &i in &b.indices[range] {
+                b.mb.actor_obs.extend_from_slice(&b.reflected[i * od..(i + 1) * od]);
+            }
             b.mb.act_sign.clone_from(&m.act_sign);
         }
         if self.cfg.normalize_advantage {
@@ -247,8 +252,8 @@ impl Trainer {
     }
 }
 
-/// `obs` (rows of `od`, normalised by `rms` when given) followed by each row's reflection
-/// under `m`, into `out`. The reflection acts on raw observations, so a normalised row is
+/// Each row of `obs` (rows of `od`, normalised by `rms` when given) reflected under `m`,
+/// into `out`. The reflection acts on raw observations, so a normalised row is
 /// un-normalised with the current statistics, reflected and normalised again (clipped to
 /// `clip`); without normalisation it is reflected as it is.
 fn reflect_rows(
@@ -261,15 +266,15 @@ fn reflect_rows(
     out: &mut Vec<f32>,
 ) {
     out.clear();
-    out.extend_from_slice(obs);
+    // The statistics' scales once per component, not once per row.
+    let scale: Vec<f64> = rms.map(|r| r.var.iter().map(|v| (v + eps).sqrt()).collect()).unwrap_or_default();
     for row in obs.chunks_exact(od) {
         for i in 0..od {
             let k = m.obs_source[i];
             let v = match rms {
                 Some(r) => {
-                    let raw = row[k] as f64 * (r.var[k] + eps).sqrt() + r.mean[k];
-                    ((m.obs_sign[i] as f64 * raw - r.mean[i]) / (r.var[i] + eps).sqrt()).clamp(-clip, clip)
-                        as f32
+                    let raw = row[k] as f64 * scale[k] + r.mean[k];
+                    ((m.obs_sign[i] as f64 * raw - r.mean[i]) / scale[i]).clamp(-clip, clip) as f32
                 }
                 None => m.obs_sign[i] * row[k],
             };
