@@ -19,6 +19,9 @@ pub enum LearnedError {
     /// The grid configuration stored in the checkpoint is invalid.
     #[error("grid configuration in the checkpoint: {0}")]
     Grid(String),
+    /// Another setting stored in the checkpoint is invalid.
+    #[error("setting in the checkpoint: {0}")]
+    Setting(#[from] trinav_core::ConfigError),
 }
 
 /// The previous-command input is the command divided by this (rad/s): the default
@@ -74,8 +77,7 @@ impl LearnedPlanner {
             .with_ranges_after_map(meta.map_with_ranges)
             .with_range_history(meta.range_history)
             .with_previous_command(meta.previous_command, PREVIOUS_COMMAND_SCALE)
-            .with_memory_ranges(meta.memory_ranges)
-            .map_err(|e| MetaError::NotNav(e.to_string()))?;
+            .with_memory_ranges(meta.memory_ranges)?;
         if observer.obs_len() != meta.obs_len || policy.obs_dim() != meta.obs_len {
             return Err(MetaError::Mismatch {
                 field: "obs_len".into(),

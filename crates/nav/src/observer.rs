@@ -170,8 +170,7 @@ impl Observer {
     /// beams swapped, a signed bearing and the previous command negated, the remembered
     /// sectors reversed), or `None` when the beams have no mirror image of each other.
     pub fn mirror(&self) -> Option<(Vec<usize>, Vec<f32>)> {
-        let nb = self.beams.len();
-        let mut beam_of = Vec::with_capacity(nb);
+        let mut beam_of = Vec::with_capacity(self.beams.len());
         for b in &self.beams {
             let twin = self.beams.iter().position(|c| {
                 trinav_core::angle::wrap_angle(c.angle + b.angle).abs() < 1e-9
@@ -180,45 +179,28 @@ impl Observer {
             })?;
             beam_of.push(twin);
         }
-        let (mut source, mut sign) = (Vec::new(), Vec::new());
-        let mut push = |src: usize, sg: f32| {
-            source.push(src);
-            sign.push(sg);
-        };
-        let psi = if self.signed_bearing { -1.0 } else { 1.0 };
-        let ranges = |push: &mut dyn FnMut(usize, f32), at: usize| {
-            for &q in &beam_of {
-                push(at + q, 1.0);
-            }
-        };
-        let mut at = 0;
+        // (source, sign) of each component of the mirrored state, in the state's order.
+        let mut map: Vec<(usize, f32)> = Vec::with_capacity(self.obs_len());
         if let Some(g) = &self.grid {
             let m = g.config().reduce_to;
-            for i in 0..m {
-                for j in 0..m {
-                    push(i * m + (m - 1 - j), 1.0);
-                }
-            }
-            at = m * m;
+            map.extend((0..m * m).map(|c| (c - c % m + (m - 1 - c % m), 1.0)));
         }
-        for (k, sg) in [1.0, psi, 1.0, psi].into_iter().enumerate() {
-            push(at + k, sg);
-        }
-        at += 4;
+        let at = map.len();
+        let psi = if self.signed_bearing { -1.0 } else { 1.0 };
+        map.extend([(at, 1.0), (at + 1, psi), (at + 2, 1.0), (at + 3, psi)]);
         let range_rows = if self.grid.is_none() || self.map_ranges { 2 } else { 0 } + self.history;
         for _ in 0..range_rows {
-            ranges(&mut push, at);
-            at += nb;
+            let at = map.len();
+            map.extend(beam_of.iter().map(|&q| (at + q, 1.0)));
         }
         if self.previous_command {
-            push(at, -1.0);
-            at += 1;
+            map.push((map.len(), -1.0));
         }
         if let Some((c, _)) = &self.memory {
-            for k in 0..c.sectors {
-                push(at + (c.sectors - k) % c.sectors, 1.0);
-            }
+            let at = map.len();
+            map.extend((0..c.sectors).map(|k| (at + (c.sectors - k) % c.sectors, 1.0)));
         }
+        let (source, sign): (Vec<usize>, Vec<f32>) = map.into_iter().unzip();
         debug_assert_eq!(source.len(), self.obs_len());
         Some((source, sign))
     }

@@ -7,7 +7,10 @@
 //! the ranges at t and t-1 to the with-map state (74 inputs).
 
 use serde::{Deserialize, Serialize};
-use trinav_core::{error::check_range, ConfigError, Pose2, RangeReading, Vec2};
+use trinav_core::{
+    error::{check_positive_at_most, check_range},
+    ConfigError, Pose2, RangeReading, Vec2,
+};
 
 /// How the target distance is scaled to l in [0, 1].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
@@ -70,7 +73,7 @@ pub fn target_terms_signed(pose: Pose2, target: Vec2, divisor: f64) -> (f64, f64
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct MemoryRanges {
-    /// Number of sectors (range [4, 64], default 16).
+    /// Number of sectors (range [4, [`MAX_SECTORS`]], default 16).
     pub sectors: usize,
     /// How long a return is remembered (s, range (0, 60], default 20).
     pub duration_s: f64,
@@ -94,6 +97,9 @@ fn is_zero_f64(v: &f64) -> bool {
     *v == 0.0
 }
 
+/// Most sectors [`MemoryRanges`] allows.
+pub const MAX_SECTORS: usize = 64;
+
 impl Default for MemoryRanges {
     fn default() -> Self {
         Self {
@@ -110,30 +116,15 @@ impl Default for MemoryRanges {
 impl MemoryRanges {
     /// Validates every field; errors name `memory_ranges.*`.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        if !(4..=64).contains(&self.sectors) {
+        if !(4..=MAX_SECTORS).contains(&self.sectors) {
             return Err(ConfigError::new(
                 "memory_ranges.sectors",
-                format!("{} is outside the allowed range [4, 64]", self.sectors),
+                format!("{} is outside the allowed range [4, {MAX_SECTORS}]", self.sectors),
             ));
         }
-        if !(self.duration_s > 0.0 && self.duration_s <= 60.0) {
-            return Err(ConfigError::new(
-                "memory_ranges.duration_s",
-                format!("{} is outside the allowed range (0, 60]", self.duration_s),
-            ));
-        }
-        if !(self.reach_m > 0.0 && self.reach_m <= 20.0) {
-            return Err(ConfigError::new(
-                "memory_ranges.reach_m",
-                format!("{} is outside the allowed range (0, 20]", self.reach_m),
-            ));
-        }
-        if !(0.0..=1.0).contains(&self.join_m) {
-            return Err(ConfigError::new(
-                "memory_ranges.join_m",
-                format!("{} is outside the allowed range [0, 1]", self.join_m),
-            ));
-        }
+        check_positive_at_most("memory_ranges.duration_s", self.duration_s, 60.0)?;
+        check_positive_at_most("memory_ranges.reach_m", self.reach_m, 20.0)?;
+        check_range("memory_ranges.join_m", self.join_m, 0.0, 1.0)?;
         self.hit_memory().validate("memory_ranges")
     }
 
@@ -160,7 +151,8 @@ pub fn write_memory_ranges(
 ) {
     let k = out.len();
     let width = std::f64::consts::TAU / k as f64;
-    let mut best = [reach_m; 64];
+    // `out` has one slot per sector, at most MAX_SECTORS (validated with the config).
+    let mut best = [reach_m; MAX_SECTORS];
     let reach2 = reach_m * reach_m;
     let (sin, cos) = pose.yaw.sin_cos();
     let mut visit = |px: f64, py: f64| {

@@ -674,6 +674,20 @@ fn remembered_ranges_keep_a_return_in_its_sector_until_it_expires() {
     assert!(obs.len() > 10);
     assert!(obs.iter().all(|o| o[74..].iter().all(|v| (0.0..=1.0).contains(v))));
 
+    // A checkpoint whose remembered ranges are out of range is refused, naming the field.
+    let dir = tempdir("bad-memory");
+    checkpoint(
+        &NavEnvConfig { map_with_ranges: true, memory_ranges: Some(mem), ..NavEnvConfig::default() },
+        &dir,
+    );
+    let json = std::fs::read_to_string(dir.join("model.json")).unwrap();
+    assert!(json.contains("\"sectors\": 16"), "{json}");
+    std::fs::write(dir.join("model.json"), json.replace("\"sectors\": 16", "\"sectors\": 3")).unwrap();
+    match LearnedPlanner::load(&dir, "p", &Beam::default_three(), 4.0, None) {
+        Err(LearnedError::Setting(e)) => assert_eq!(e.field, "memory_ranges.sectors"),
+        other => panic!("{:?}", other.err()),
+    }
+
     // An observer alone: one front return 1 m ahead, then nothing for 1.5 s.
     let beams = Beam::default_three();
     let mut o = trinav_nav::Observer::new(None, &beams, 4.0).unwrap().with_memory_ranges(Some(mem)).unwrap();
