@@ -195,17 +195,20 @@ fn paper_preset_shapes() {
     assert_eq!(t.config().rollout_size(), 2048);
 }
 
-/// A one-input environment whose teacher answers `0.6 x` (x drawn uniformly in [-1, 1]
-/// every step) and whose reward is always 0: only the imitation term can teach it.
+/// A one-input environment whose teacher answers `0.6 x + bias` (x drawn uniformly in
+/// [-1, 1] every step) and whose reward is always 0: only the imitation term can teach it.
+/// `mirrored` gives it the reflection x -> -x, a -> -a.
 struct Imitate {
     rng: rand_chacha::ChaCha8Rng,
     x: f32,
     t: u32,
+    bias: f32,
+    mirrored: bool,
 }
 
 impl Imitate {
     fn new() -> Self {
-        Imitate { rng: rand::SeedableRng::seed_from_u64(0), x: 0.0, t: 0 }
+        Imitate { rng: rand::SeedableRng::seed_from_u64(0), x: 0.0, t: 0, bias: 0.0, mirrored: false }
     }
     fn draw(&mut self, obs: &mut [f32]) {
         self.x = rand::Rng::random_range(&mut self.rng, -1.0..1.0);
@@ -237,8 +240,15 @@ impl Env for Imitate {
         trinav_ppo::Step { reward: 0.0, terminated: false, truncated: self.t >= 20, success: None }
     }
     fn teacher_action(&mut self, out: &mut [f32]) -> bool {
-        out[0] = 0.6 * self.x;
+        out[0] = 0.6 * self.x + self.bias;
         true
+    }
+    fn mirror(&self) -> Option<trinav_ppo::Mirror> {
+        self.mirrored.then(|| trinav_ppo::Mirror {
+            obs_source: vec![0],
+            obs_sign: vec![-1.0],
+            act_sign: vec![-1.0],
+        })
     }
 }
 
@@ -493,42 +503,14 @@ fn training_progress_reaches_every_env_before_each_rollout_and_resumes_exactly()
     assert!(straight.params() == resumed.params(), "weights differ after resume");
 }
 
-/// `Imitate` with a teacher biased to one side (`0.6 x + 0.3`) and the reflection
-/// x -> -x, a -> -a: the mirror term pulls the policy towards the teacher's odd part.
-struct Biased(Imitate);
-
-impl Env for Biased {
-    fn obs_dim(&self) -> usize {
-        1
-    }
-    fn act_dim(&self) -> usize {
-        1
-    }
-    fn action_low(&self) -> Vec<f32> {
-        vec![-1.0]
-    }
-    fn action_high(&self) -> Vec<f32> {
-        vec![1.0]
-    }
-    fn reset(&mut self, seed: u64, obs: &mut [f32]) {
-        self.0.reset(seed, obs)
-    }
-    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> trinav_ppo::Step {
-        self.0.step(action, obs)
-    }
-    fn teacher_action(&mut self, out: &mut [f32]) -> bool {
-        out[0] = 0.6 * self.0.x + 0.3;
-        true
-    }
-    fn mirror(&self) -> Option<trinav_ppo::Mirror> {
-        Some(trinav_ppo::Mirror { obs_source: vec![0], obs_sign: vec![-1.0], act_sign: vec![-1.0] })
-    }
-}
-
 #[test]
 fn the_mirror_term_pulls_the_policy_towards_commuting_with_the_reflection() {
+    // A teacher biased to one side (0.6 x + 0.3), with the reflection x -> -x, a -> -a: the
+    // mirror term pulls the policy towards the teacher's odd part.
     let factory = || {
-        Box::new(|_i: usize| Box::new(Biased(Imitate::new())) as Box<dyn Env>) as Box<trinav_ppo::EnvFactory>
+        Box::new(|_i: usize| {
+            Box::new(Imitate { bias: 0.3, mirrored: true, ..Imitate::new() }) as Box<dyn Env>
+        }) as Box<trinav_ppo::EnvFactory>
     };
     let cfg = |mirror_coef: f64| PpoConfig { bc_coef: 2.0, mirror_coef, ent_coef: 0.0, ..small_cfg() };
     let total = 40 * 3 * 64;
