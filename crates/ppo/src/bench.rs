@@ -13,10 +13,14 @@ use crate::optim::{clip_grad_norm, Adam};
 use crate::trainer::{minibatch_gradient, GradWorkspace, LossCoefs, Minibatch};
 use crate::{TrainOptions, Trainer};
 
+/// Anchors in [`gradient_step_us`]'s anchor term: as many as a navigation env gives.
+pub const BENCH_ANCHORS: usize = 32;
+
 /// Mean time of one full gradient step (forward, loss, backward of actor and critic,
 /// global clip, Adam) on a minibatch of `cfg.batch_size`, in microseconds. With
 /// `cfg.mirror_coef > 0` the step includes the mirror term (the actor over the states and
-/// their reflections, here the observation reversed).
+/// their reflections, here the observation reversed); with `cfg.anchor_coef > 0` the
+/// anchor term over [`BENCH_ANCHORS`] anchors.
 pub fn gradient_step_us(cfg: &PpoConfig, obs_dim: usize, act_dim: usize, iters: usize) -> f64 {
     let model = ActorCritic::new(obs_dim, act_dim, cfg);
     let mut rng = ChaCha8Rng::seed_from_u64(0);
@@ -34,11 +38,17 @@ pub fn gradient_step_us(cfg: &PpoConfig, obs_dim: usize, act_dim: usize, iters: 
         critic_obs: Vec::new(),
         actor_obs: Vec::new(),
         act_sign: vec![-1.0; act_dim],
+        anchor_actions: Vec::new(),
     };
+    mb.actor_obs = mb.obs.clone();
     if cfg.mirror_coef > 0.0 {
         let reflected: Vec<f32> =
             mb.obs.chunks_exact(obs_dim).flat_map(|r| r.iter().rev().copied()).collect();
-        mb.actor_obs = mb.obs.iter().chain(&reflected).copied().collect();
+        mb.actor_obs.extend_from_slice(&reflected);
+    }
+    if cfg.anchor_coef > 0.0 {
+        mb.actor_obs.extend((0..BENCH_ANCHORS * obs_dim).map(|_| rng.random_range(-1.0f32..1.0)));
+        mb.anchor_actions = vec![0.0; BENCH_ANCHORS * act_dim];
     }
     let c = LossCoefs {
         clip: cfg.clip_range as f32,
@@ -47,6 +57,7 @@ pub fn gradient_step_us(cfg: &PpoConfig, obs_dim: usize, act_dim: usize, iters: 
         vf_coef: cfg.vf_coef as f32,
         bc: 0.0,
         mirror: cfg.mirror_coef as f32,
+        anchor: cfg.anchor_coef as f32,
         bc_nll: false,
         ppo_w: 1.0,
     };

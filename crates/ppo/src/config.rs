@@ -139,6 +139,14 @@ pub struct PpoConfig {
     /// through both means. 0 (the default) is none; range [0, 1000].
     #[serde(skip_serializing_if = "is_zero")]
     pub mirror_coef: f64,
+    /// Weight of the anchor term `anchor_coef * mean_k |mu(s_k) - a_k|^2` in the actor
+    /// loss, over the environment's anchors ([`crate::Env::anchors`]: states whose best
+    /// action is known, such as nothing in range and the target dead ahead), up to 32 of
+    /// them added to every minibatch (taken in turn when there are more), so the policy
+    /// keeps that action there however rarely its rollouts visit them. Not annealed. 0
+    /// (the default) is none; range [0, 1000].
+    #[serde(skip_serializing_if = "is_zero")]
+    pub anchor_coef: f64,
 }
 
 /// Form of the imitation term ([`PpoConfig::bc_objective`]).
@@ -211,6 +219,7 @@ impl PpoConfig {
             bc_objective: BcObjective::Mse,
             bc_handover: false,
             mirror_coef: 0.0,
+            anchor_coef: 0.0,
         }
     }
 
@@ -347,6 +356,7 @@ impl PpoConfig {
     fn validate_imitation(&self) -> Result<(), ConfigError> {
         range("bc_coef", self.bc_coef, 0.0, 1000.0)?;
         range("mirror_coef", self.mirror_coef, 0.0, 1000.0)?;
+        range("anchor_coef", self.anchor_coef, 0.0, 1000.0)?;
         if !(self.bc_anneal_frac > 0.0 && self.bc_anneal_frac <= 1.0) {
             return Err(ConfigError::new(
                 "bc_anneal_frac",

@@ -77,6 +77,22 @@ pub trait Env: Send {
     fn mirror(&self) -> Option<Mirror> {
         None
     }
+    /// States whose best action is known whatever the rest of the task asks (default
+    /// none): raw observations with the action a good policy takes there. Used by the
+    /// anchor term (`PpoConfig::anchor_coef`); called once when a trainer is built (and
+    /// again on resume), so it must depend on the environment's configuration only.
+    fn anchors(&self) -> Vec<Anchor> {
+        Vec::new()
+    }
+}
+
+/// A state whose best action is known ([`Env::anchors`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Anchor {
+    /// The raw observation (length `obs_dim`).
+    pub obs: Vec<f32>,
+    /// The action there (length `act_dim`).
+    pub action: Vec<f32>,
 }
 
 /// A mirror symmetry of an environment's raw observations and actions: the reflection
@@ -153,6 +169,9 @@ impl<E: Env + ?Sized> Env for Box<E> {
     }
     fn mirror(&self) -> Option<Mirror> {
         (**self).mirror()
+    }
+    fn anchors(&self) -> Vec<Anchor> {
+        (**self).anchors()
     }
 }
 

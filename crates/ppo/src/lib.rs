@@ -29,7 +29,7 @@ pub mod vec_env;
 
 pub use checkpoint::CheckpointMeta;
 pub use config::{Activation, BcObjective, LrSchedule, NetArch, PpoConfig};
-pub use env::{Env, EnvFactory, Mirror, Step};
+pub use env::{Anchor, Env, EnvFactory, Mirror, Step};
 pub use error::{CheckpointError, ConfigError, PpoError};
 pub use mlp::Mlp;
 pub use model::ActorCritic;

@@ -204,11 +204,20 @@ struct Imitate {
     t: u32,
     bias: f32,
     mirrored: bool,
+    /// One anchor (observation, action), if any.
+    anchor: Option<(f32, f32)>,
 }
 
 impl Imitate {
     fn new() -> Self {
-        Imitate { rng: rand::SeedableRng::seed_from_u64(0), x: 0.0, t: 0, bias: 0.0, mirrored: false }
+        Imitate {
+            rng: rand::SeedableRng::seed_from_u64(0),
+            x: 0.0,
+            t: 0,
+            bias: 0.0,
+            mirrored: false,
+            anchor: None,
+        }
     }
     fn draw(&mut self, obs: &mut [f32]) {
         self.x = rand::Rng::random_range(&mut self.rng, -1.0..1.0);
@@ -249,6 +258,9 @@ impl Env for Imitate {
             obs_sign: vec![-1.0],
             act_sign: vec![-1.0],
         })
+    }
+    fn anchors(&self) -> Vec<trinav_ppo::Anchor> {
+        self.anchor.iter().map(|&(x, a)| trinav_ppo::Anchor { obs: vec![x], action: vec![a] }).collect()
     }
 }
 
@@ -546,4 +558,39 @@ fn the_mirror_term_pulls_the_policy_towards_commuting_with_the_reflection() {
         act_sign: vec![-1.0],
     };
     good.validate(3, 1).unwrap();
+}
+
+#[test]
+fn the_anchor_term_holds_the_anchor_action_where_the_teacher_says_otherwise() {
+    // The teacher says 0.6 x; one anchor says -0.4 at x = 0.5 (where the teacher says
+    // 0.3). Rollout states are uniform on [-1, 1], so without the term the anchor is one
+    // point among many.
+    let factory = || {
+        Box::new(|_i: usize| {
+            Box::new(Imitate { anchor: Some((0.5, -0.4)), ..Imitate::new() }) as Box<dyn Env>
+        }) as Box<trinav_ppo::EnvFactory>
+    };
+    let cfg = |anchor_coef: f64| PpoConfig { bc_coef: 2.0, anchor_coef, ent_coef: 0.0, ..small_cfg() };
+    let total = 40 * 3 * 64;
+    let mut with = Trainer::new(cfg(4.0), factory(), None, 5).unwrap();
+    let mut without = Trainer::new(cfg(0.0), factory(), None, 5).unwrap();
+    for _ in 0..40 {
+        with.update(total).unwrap();
+        without.update(total).unwrap();
+    }
+    assert!(mean_action(&without, 0.5) > 0.2, "imitation alone: {}", mean_action(&without, 0.5));
+    assert!(mean_action(&with, 0.5) < 0.0, "with the anchor term: {}", mean_action(&with, 0.5));
+    // Far from the anchor the teacher still rules.
+    assert!(mean_action(&with, -0.8) < -0.3, "at -0.8: {}", mean_action(&with, -0.8));
+    // An environment without anchors refuses the term by name; the setting is validated
+    // and not written when off.
+    let e = match Trainer::new(cfg(1.0), imitate_factory(), None, 5) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("accepted anchor_coef without anchors"),
+    };
+    assert!(e.contains("anchor_coef"), "{e}");
+    let e = PpoConfig { anchor_coef: f64::NAN, ..PpoConfig::paper() }.validate().unwrap_err();
+    assert_eq!(e.field, "anchor_coef");
+    assert!(!PpoConfig::paper().to_toml_string().contains("anchor"));
+    assert!(cfg(4.0).to_toml_string().contains("anchor_coef = 4"));
 }

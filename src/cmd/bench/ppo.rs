@@ -26,6 +26,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let grad_us = bench::gradient_step_us(&cfg, obs, act, args.iters);
     let mirrored = PpoConfig { mirror_coef: 1.0, ..cfg.clone() };
     let grad_mirror_us = bench::gradient_step_us(&mirrored, obs, act, args.iters);
+    let anchored = PpoConfig { anchor_coef: 1.0, ..cfg.clone() };
+    let grad_anchor_us = bench::gradient_step_us(&anchored, obs, act, args.iters);
     let fwd_us = bench::forward_us(&cfg, obs, act, args.iters * 20);
     let (fps, update_s) = bench::end_to_end(&cfg, obs, args.updates, None);
     let (fps_par, _) = bench::end_to_end(&cfg, obs, args.updates, Some(true));
@@ -39,6 +41,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 "obs_dim": obs, "params": trinav_ppo::ActorCritic::new(obs, act, &cfg).param_count(),
                 "gradient_step_us": grad_us,
                 "gradient_step_with_mirror_term_us": grad_mirror_us,
+                "gradient_step_with_anchor_term_us": grad_anchor_us,
                 "gradient_steps_per_update": steps_per_update,
                 "update_plus_rollout_s": update_s,
                 "end_to_end_env_steps_per_s": fps,
@@ -51,6 +54,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("PPO, paper settings (68 inputs, [64,64] tanh actor and critic, 2048 x 10 epochs / 64), {threads} threads");
         println!("  gradient step (minibatch 64, fwd+loss+bwd+clip+Adam): {grad_us:8.1} us");
         println!("  the same with the mirror term (mirror_coef > 0):      {grad_mirror_us:8.1} us");
+        println!(
+            "  the same with the anchor term ({} anchors):         {grad_anchor_us:8.1} us",
+            bench::BENCH_ANCHORS
+        );
         println!(
             "  one iteration (2048-step rollout + {steps_per_update} grad steps): {:8.1} ms",
             update_s * 1e3

@@ -16,8 +16,11 @@ pub(crate) struct LossCoefs {
     pub vf_coef: f32,
     /// Current weight of the imitation term (0: none).
     pub bc: f32,
-    /// Weight of the mirror term (0: none; then [`Minibatch::actor_obs`] is unused).
+    /// Weight of the mirror term (0: none).
     pub mirror: f32,
+    /// Weight of the anchor term (0: none). With neither term
+    /// [`Minibatch::actor_obs`] is unused.
+    pub anchor: f32,
     /// The imitation term is the teacher action's negative log-likelihood (else the
     /// squared gap of the mean).
     pub bc_nll: bool,
@@ -36,6 +39,7 @@ pub(crate) struct MbStats {
     pub clip_fraction: f64,
     pub bc_loss: f64,
     pub mirror_loss: f64,
+    pub anchor_loss: f64,
 }
 
 impl MbStats {
@@ -49,6 +53,7 @@ impl MbStats {
         self.approx_kl += s.approx_kl;
         self.bc_loss += s.bc_loss;
         self.mirror_loss += s.mirror_loss;
+        self.anchor_loss += s.anchor_loss;
     }
 }
 
@@ -68,10 +73,13 @@ pub(crate) struct Minibatch {
     /// The critic's input rows `[obs | privileged features]` (asymmetric critic only;
     /// empty: the critic reads `obs`).
     pub critic_obs: Vec<f32>,
-    /// With the mirror term: the actor's input, `obs` followed by each row's reflection
-    /// (normalised like `obs`), and the actions' signs under the reflection.
+    /// With the mirror or the anchor term: the actor's input, `obs`, then (mirror term)
+    /// each row's reflection, then (anchor term) the anchors, all normalised like `obs`;
+    /// the actions' signs under the reflection, and the anchors' actions (`act_dim` per
+    /// anchor).
     pub actor_obs: Vec<f32>,
     pub act_sign: Vec<f32>,
+    pub anchor_actions: Vec<f32>,
 }
 
 impl Minibatch {
@@ -154,6 +162,7 @@ struct ActorStats {
     clip_fraction: f64,
     bc_loss: f64,
     mirror_loss: f64,
+    anchor_loss: f64,
 }
 
 /// Loss and full gradient of one minibatch (actor and critic on two rayon tasks; each
@@ -180,11 +189,13 @@ pub(crate) fn minibatch_gradient(
         loss: c.ppo_w as f64 * (a.pg_loss + c.ent_coef as f64 * a.entropy_loss)
             + c.vf_coef as f64 * value_loss
             + c.bc as f64 * a.bc_loss
-            + c.mirror as f64 * a.mirror_loss,
+            + c.mirror as f64 * a.mirror_loss
+            + c.anchor as f64 * a.anchor_loss,
         approx_kl: a.approx_kl,
         clip_fraction: a.clip_fraction,
         bc_loss: a.bc_loss,
         mirror_loss: a.mirror_loss,
+        anchor_loss: a.anchor_loss,
     }
 }
 
@@ -199,9 +210,13 @@ fn actor_loss_grad(
     (wa, inv_var): (&mut MlpWorkspace, &mut [f32]),
 ) -> ActorStats {
     let b = mb.returns.len();
-    // With the mirror term the actor runs once over the states and their reflections;
-    // the terms below read rows 0..b, the mirror term also rows b..2b.
-    let (x, rows) = if c.mirror > 0.0 { (&mb.actor_obs[..], 2 * b) } else { (&mb.obs[..], b) };
+    // With the mirror or the anchor term the actor runs once over the states, their
+    // reflections (rows b..2b) and the anchors (the rows after those); the other terms
+    // read rows 0..b.
+    let reflections = if c.mirror > 0.0 { b } else { 0 };
+    let anchors = if c.anchor > 0.0 { mb.anchor_actions.len() / pls.len() } else { 0 };
+    let rows = b + reflections + anchors;
+    let x = if rows > b { &mb.actor_obs[..] } else { &mb.obs[..] };
     model.actor.forward(pa, x, rows, wa);
     for (iv, ls) in inv_var.iter_mut().zip(pls) {
         *iv = (-2.0 * ls).exp();
@@ -211,6 +226,7 @@ fn actor_loss_grad(
     let (pg_sum, kl, clipped) = terms.surrogate_grad(wa, gls);
     let bc_sum = if c.bc > 0.0 { terms.imitation_grad(wa, gls) } else { 0.0 };
     let mirror_sum = if c.mirror > 0.0 { terms.mirror_grad(wa) } else { 0.0 };
+    let anchor_loss = if anchors > 0 { terms.anchor_grad(wa, b + reflections, anchors) } else { 0.0 };
     let entropy = gaussian_entropy(pls);
     for g in gls.iter_mut() {
         *g -= c.ent_coef * c.ppo_w;
@@ -223,6 +239,7 @@ fn actor_loss_grad(
         clip_fraction: clipped as f64 / b as f64,
         bc_loss: bc_sum / b as f64,
         mirror_loss: mirror_sum / b as f64,
+        anchor_loss,
     }
 }
 
@@ -315,6 +332,23 @@ impl ActorTerms<'_> {
             }
         }
         sum
+    }
+
+    /// Gradient of `anchor * mean_k |mu(s_k) - a_k|^2` over the `n` anchors in the
+    /// output rows from `first` (written). Returns the mean squared gap.
+    fn anchor_grad(&self, wa: &mut MlpWorkspace, first: usize, n: usize) -> f64 {
+        let ActorTerms { mb, c, pls, .. } = *self;
+        let a = pls.len();
+        let k = 2.0 * c.anchor / n as f32;
+        let mut sum = 0.0f64;
+        for i in 0..n {
+            for j in 0..a {
+                let d = wa.output()[(first + i) * a + j] - mb.anchor_actions[i * a + j];
+                sum += (d * d) as f64;
+                wa.output_grad_mut()[(first + i) * a + j] = k * d;
+            }
+        }
+        sum / n as f64
     }
 }
 

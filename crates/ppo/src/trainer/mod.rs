@@ -65,6 +65,46 @@ pub struct Trainer {
     batch: UpdateScratch,
     /// The actor over one observation, for evaluation.
     eval_actor: MlpWorkspace,
+    /// The environment's anchors, when the anchor term is on (else empty).
+    anchors: Anchors,
+}
+
+/// The anchors ([`Env::anchors`]) as rows: raw observations and their actions.
+#[derive(Debug, Clone, Default)]
+struct Anchors {
+    obs: Vec<f32>,
+    actions: Vec<f32>,
+}
+
+impl Anchors {
+    /// `env`'s anchors, checked against its sizes; an error names `anchor_coef` when it
+    /// has none.
+    fn of(env: &dyn Env, coef: f64) -> Result<Anchors, PpoError> {
+        let list = env.anchors();
+        if list.is_empty() {
+            return Err(PpoError::Config(crate::error::ConfigError::new(
+                "anchor_coef",
+                format!("is {coef} but the environment has no anchors (Env::anchors); set it to 0"),
+            )));
+        }
+        let (od, ad) = (env.obs_dim(), env.act_dim());
+        let mut a = Anchors::default();
+        for (k, x) in list.iter().enumerate() {
+            if x.obs.len() != od || x.action.len() != ad {
+                return Err(PpoError::Env(format!(
+                    "anchor {k}: {} observations and {} actions for an env of {od} and {ad}",
+                    x.obs.len(),
+                    x.action.len()
+                )));
+            }
+            if x.obs.iter().chain(&x.action).any(|v| !v.is_finite()) {
+                return Err(PpoError::Env(format!("anchor {k} is not finite")));
+            }
+            a.obs.extend_from_slice(&x.obs);
+            a.actions.extend_from_slice(&x.action);
+        }
+        Ok(a)
+    }
 }
 
 impl Trainer {
@@ -89,6 +129,11 @@ impl Trainer {
                 ),
             )));
         }
+        let anchors = if cfg.anchor_coef > 0.0 {
+            Anchors::of(&*make_env(0), cfg.anchor_coef)?
+        } else {
+            Anchors::default()
+        };
         let eval_env = make_eval_env.map(|f| f(0));
         if let Some(e) = &eval_env {
             if e.obs_dim() != od || e.act_dim() != ad {
@@ -113,6 +158,7 @@ impl Trainer {
             scratch: RolloutScratch::new(&model, n),
             batch: UpdateScratch::new(&model, &cfg),
             eval_actor: model.actor.workspace(1),
+            anchors,
             model,
             params,
             venv,

@@ -44,11 +44,15 @@ fn minibatch_gradient_matches_finite_differences() {
         teacher_w: (0..b).map(|i| if i % 3 == 1 { 0.0 } else { 1.0 }).collect(),
         actor_obs: Vec::new(),
         act_sign: vec![-1.0, 1.0],
+        anchor_actions: (0..3 * 2).map(|_| rng.random_range(-1.0..1.0)).collect(),
     };
     // The mirror term reads each state's reflection (here: the first two components
-    // swapped, the third negated) after the states.
+    // swapped, the third negated) after the states, the anchor term its three anchors
+    // after those (or right after the states without the mirror term).
     let reflected: Vec<f32> = mb.obs.chunks_exact(3).flat_map(|r| [r[1], r[0], -r[2]]).collect();
-    mb.actor_obs = mb.obs.iter().chain(&reflected).copied().collect();
+    let anchors: Vec<f32> = (0..3 * 3).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let with_mirror: Vec<f32> = mb.obs.iter().chain(&reflected).chain(&anchors).copied().collect();
+    let without_mirror: Vec<f32> = mb.obs.iter().chain(&anchors).copied().collect();
     // Old log-probs: current ones shifted so ratios fall well inside and well outside
     // the clip range (away from the kinks at 1 +- clip).
     let mut ws = model.actor.workspace(b);
@@ -61,18 +65,22 @@ fn minibatch_gradient_matches_finite_differences() {
         );
         mb.old_log_prob[i] = lp - [0.0, 0.5, -0.5, 0.05, -0.6, 0.7, 0.02, -0.04][i];
     }
-    // The imitation term (bc > 0, some samples unlabelled) and the mirror term are part of
-    // the checked loss.
+    // The imitation term (bc > 0, some samples unlabelled), the mirror term and the
+    // anchor term are part of the checked loss.
     let cases = [
-        (None, 0.0, false, 1.0, 0.0),
-        (Some(0.3f32), 0.0, false, 1.0, 0.0),
-        (None, 0.7f32, false, 1.0, 0.0),
-        (None, 0.7, true, 0.4, 0.0),
-        (None, 0.0, false, 1.0, 0.6f32),
-        (None, 0.7, false, 1.0, 0.6),
+        (None, 0.0, false, 1.0, 0.0, 0.0),
+        (Some(0.3f32), 0.0, false, 1.0, 0.0, 0.0),
+        (None, 0.7f32, false, 1.0, 0.0, 0.0),
+        (None, 0.7, true, 0.4, 0.0, 0.0),
+        (None, 0.0, false, 1.0, 0.6f32, 0.0),
+        (None, 0.7, false, 1.0, 0.6, 0.0),
+        (None, 0.0, false, 1.0, 0.0, 0.8f32),
+        (None, 0.7, false, 1.0, 0.6, 0.8),
     ];
-    for (clip_vf, bc, bc_nll, ppo_w, mirror) in cases {
-        let c = LossCoefs { clip: 0.2, clip_vf, ent_coef: 0.05, vf_coef: 0.5, bc, mirror, bc_nll, ppo_w };
+    for (clip_vf, bc, bc_nll, ppo_w, mirror, anchor) in cases {
+        mb.actor_obs = if mirror > 0.0 { with_mirror.clone() } else { without_mirror.clone() };
+        let c =
+            LossCoefs { clip: 0.2, clip_vf, ent_coef: 0.05, vf_coef: 0.5, bc, mirror, anchor, bc_nll, ppo_w };
         let mut gws = GradWorkspace::new(&model, b);
         let mut grads = vec![0.0; params.len()];
         minibatch_gradient(&model, &params, &mb, c, &mut gws, &mut grads);
@@ -92,7 +100,7 @@ fn minibatch_gradient_matches_finite_differences() {
             let g = grads[i] as f64;
             assert!(
                 (fd - g).abs() <= 2e-3 + 2e-2 * g.abs(),
-                "param {i} ({clip_vf:?}, bc {bc}): {g} vs fd {fd}"
+                "param {i} ({clip_vf:?}, bc {bc}, mirror {mirror}, anchor {anchor}): {g} vs fd {fd}"
             );
         }
     }

@@ -14,6 +14,9 @@ use crate::optim::clip_grad_norm;
 use super::minibatch::{minibatch_gradient, GradWorkspace, LossCoefs, MbStats, Minibatch};
 use super::Trainer;
 
+/// Anchors each minibatch reads at most ([`crate::PpoConfig::anchor_coef`]).
+pub const ANCHORS_PER_MINIBATCH: usize = 32;
+
 /// Statistics of one update, SB3 names (one CSV row).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct UpdateLog {
@@ -95,6 +98,8 @@ pub(super) struct UpdateScratch {
     /// With the mirror term: every rollout state's reflection, normalised like the
     /// rollout (the statistics do not change during an update, so once per update).
     reflected: Vec<f32>,
+    /// With the anchor term: the anchors normalised like the rollout (once per update).
+    anchor_obs: Vec<f32>,
 }
 
 impl UpdateScratch {
@@ -104,6 +109,7 @@ impl UpdateScratch {
             mb: Minibatch::default(),
             indices: (0..cfg.rollout_size()).collect(),
             reflected: Vec::new(),
+            anchor_obs: Vec::new(),
         }
     }
 
@@ -129,11 +135,21 @@ impl Trainer {
             let (clip, eps) = (self.cfg.clip_obs, self.cfg.norm_epsilon);
             reflect_rows(&self.buf.obs, self.venv.obs_dim(), m, rms, clip, eps, &mut self.batch.reflected);
         }
+        if self.cfg.anchor_coef > 0.0 {
+            let od = self.venv.obs_dim();
+            let out = &mut self.batch.anchor_obs;
+            out.resize(self.anchors.obs.len(), 0.0);
+            for (raw, row) in self.anchors.obs.chunks_exact(od).zip(out.chunks_exact_mut(od)) {
+                super::normalize_row(&self.cfg, &self.obs_rms, raw, row);
+            }
+        }
         'epochs: for _epoch in 0..self.cfg.n_epochs {
             self.batch.shuffle(&mut self.rng);
             for chunk_start in (0..self.batch.indices.len()).step_by(self.cfg.batch_size) {
                 let end = (chunk_start + self.cfg.batch_size).min(self.batch.indices.len());
-                self.fill_minibatch(chunk_start..end, coefs.bc > 0.0);
+                let turn = self.progress.n_updates as usize * self.cfg.minibatches_per_epoch()
+                    + chunk_start / self.cfg.batch_size;
+                self.fill_minibatch(chunk_start..end, coefs.bc > 0.0, turn);
                 let b = &mut self.batch;
                 let s = minibatch_gradient(
                     &self.model,
@@ -165,19 +181,36 @@ impl Trainer {
     }
 
     /// The samples `range` of the epoch's order as the minibatch, advantages normalised
-    /// when `normalize_advantage`.
-    fn fill_minibatch(&mut self, range: std::ops::Range<usize>, imitate: bool) {
+    /// when `normalize_advantage`; with the anchor term, the `turn`-th block of
+    /// [`ANCHORS_PER_MINIBATCH`] anchors (all of them when there are no more), so every
+    /// anchor is read in turn and a resumed run reads the same ones.
+    fn fill_minibatch(&mut self, range: std::ops::Range<usize>, imitate: bool, turn: usize) {
         let (od, ad, pd) = (self.venv.obs_dim(), self.venv.act_dim(), self.extra.dim);
         let b = &mut self.batch;
         b.mb.gather(&self.buf, &b.indices[range.clone()], od, ad, pd, imitate);
-        if let (true, Some(m)) = (self.cfg.mirror_coef > 0.0, self.venv.mirror()) {
-            // The actor's input: the states, then their reflections in the same order.
+        let mirror = self.venv.mirror().filter(|_| self.cfg.mirror_coef > 0.0);
+        let anchors = self.cfg.anchor_coef > 0.0;
+        if mirror.is_some() || anchors {
+            // The actor's input: the states, then their reflections in the same order,
+            // then the anchors.
             b.mb.actor_obs.clear();
             b.mb.actor_obs.extend_from_slice(&b.mb.obs);
-            for &i in &b.indices[range] {
-                b.mb.actor_obs.extend_from_slice(&b.reflected[i * od..(i + 1) * od]);
+            if let Some(m) = mirror {
+                for &i in &b.indices[range] {
+                    b.mb.actor_obs.extend_from_slice(&b.reflected[i * od..(i + 1) * od]);
+                }
+                b.mb.act_sign.clone_from(&m.act_sign);
             }
-            b.mb.act_sign.clone_from(&m.act_sign);
+            if anchors {
+                let ad = self.venv.act_dim();
+                let k = self.anchors.actions.len() / ad;
+                let n = k.min(ANCHORS_PER_MINIBATCH);
+                b.mb.anchor_actions.clear();
+                for i in (0..n).map(|i| (turn * n + i) % k) {
+                    b.mb.actor_obs.extend_from_slice(&b.anchor_obs[i * od..(i + 1) * od]);
+                    b.mb.anchor_actions.extend_from_slice(&self.anchors.actions[i * ad..(i + 1) * ad]);
+                }
+            }
         }
         if self.cfg.normalize_advantage {
             normalize_advantages(&mut b.mb.advantages);
@@ -220,6 +253,7 @@ impl Trainer {
             vf_coef: self.cfg.vf_coef as f32,
             bc: bc as f32,
             mirror: self.cfg.mirror_coef as f32,
+            anchor: self.cfg.anchor_coef as f32,
             bc_nll: self.cfg.bc_objective == BcObjective::Nll,
             ppo_w: if self.cfg.bc_handover && self.cfg.bc_coef > 0.0 {
                 (1.0 - bc / self.cfg.bc_coef) as f32
