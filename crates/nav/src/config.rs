@@ -195,6 +195,62 @@ pub struct NavEnvConfig {
     /// fly behind it (`policy:DIR+shield` with the same settings).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub shield: Option<trinav_planners::ShieldConfig>,
+    /// How the hold anchors are built ([`HoldAnchors`]); read only by the anchor term
+    /// (`PpoConfig::anchor_coef`).
+    #[serde(skip_serializing_if = "HoldAnchors::is_default")]
+    pub hold_anchors: HoldAnchors,
+}
+
+/// The hold anchors (`NavEnv`'s `Env::anchors`): states with nothing in range and the
+/// target dead ahead (or within `dead_zone_rad` of it), each with the command 0. `worlds`
+/// worlds are drawn from the training distribution with a fixed seed, emptied of every
+/// obstacle, and flown straight at the target for `steps` steps, noise off, through the
+/// env's own observer; every `every`-th state is an anchor. With a dead zone each world is
+/// also flown with the start heading off by -dead_zone_rad and +dead_zone_rad.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct HoldAnchors {
+    /// Worlds flown (range [1, 256], default 8).
+    pub worlds: usize,
+    /// Steps flown in each (range [1, 64], default 8).
+    pub steps: usize,
+    /// Every how many steps a state is kept (range [1, steps], default 2).
+    pub every: usize,
+    /// Half-width of the dead zone (rad; range [0, 0.2], default 0: dead ahead only).
+    pub dead_zone_rad: f64,
+}
+
+impl Default for HoldAnchors {
+    fn default() -> Self {
+        HoldAnchors { worlds: 8, steps: 8, every: 2, dead_zone_rad: 0.0 }
+    }
+}
+
+impl HoldAnchors {
+    fn is_default(&self) -> bool {
+        *self == HoldAnchors::default()
+    }
+
+    /// Checks the ranges; errors name the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let int = |field: &str, v: usize, hi: usize| {
+            if (1..=hi).contains(&v) {
+                Ok(())
+            } else {
+                Err(ConfigError::new(field, format!("{v} is outside the allowed range [1, {hi}]")))
+            }
+        };
+        int("hold_anchors.worlds", self.worlds, 256)?;
+        int("hold_anchors.steps", self.steps, 64)?;
+        int("hold_anchors.every", self.every, self.steps)?;
+        if !(0.0..=0.2).contains(&self.dead_zone_rad) {
+            return Err(ConfigError::new(
+                "hold_anchors.dead_zone_rad",
+                format!("{} is outside the allowed range [0, 0.2]", self.dead_zone_rad),
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// Opens the training cells' congestion levels one at a time: with the n distinct levels
@@ -253,6 +309,7 @@ impl Default for NavEnvConfig {
             privileged_critic: false,
             density_curriculum: None,
             shield: None,
+            hold_anchors: HoldAnchors::default(),
         }
     }
 }
@@ -276,6 +333,7 @@ impl NavEnvConfig {
         if let Some(m) = &self.memory_ranges {
             m.validate()?;
         }
+        self.hold_anchors.validate()?;
         if self.range_history > 8 {
             return Err(ConfigError::new(
                 "range_history",

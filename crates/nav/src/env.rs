@@ -192,6 +192,61 @@ pub fn randomize(s: &mut Scenario, target: usize, r: &Randomization, rng: &mut C
     }
 }
 
+const ANCHOR_SEED: u64 = 0x616e_6368_6f72;
+
+/// The hold anchors ([`crate::config::HoldAnchors`]): states with nothing in range and
+/// the target (nearly) dead ahead, each with the command 0. Holding straight is the best
+/// command there whatever else the state holds; a state without the bearing's sign (the
+/// paper's |e| / pi) cannot tell it otherwise, since once it drifts the same state stands
+/// for the target off to either side.
+fn hold_anchors(env: &NavEnv) -> Vec<trinav_ppo::Anchor> {
+    let h = env.cfg.hold_anchors;
+    let mut rng = ChaCha8Rng::seed_from_u64(ANCHOR_SEED);
+    let offsets: &[f64] = if h.dead_zone_rad > 0.0 { &[0.0, -1.0, 1.0] } else { &[0.0] };
+    let mut out = Vec::new();
+    for _ in 0..h.worlds {
+        let (mut world, target) = sample_world(&env.cfg.world, &mut rng);
+        world.obstacles.clear();
+        for k in offsets {
+            let mut sc = world.clone();
+            let t = &sc.targets[target];
+            sc.start.yaw =
+                trinav_core::wrap_angle((t.y - sc.start.y).atan2(t.x - sc.start.x) + k * h.dead_zone_rad);
+            hold_flight(env, &sc, target, &h, &mut out);
+        }
+    }
+    out
+}
+
+/// One straight flight of [`hold_anchors`], its kept states appended to `out`.
+fn hold_flight(
+    env: &NavEnv,
+    sc: &Scenario,
+    target: usize,
+    h: &crate::config::HoldAnchors,
+    out: &mut Vec<trinav_ppo::Anchor>,
+) {
+    let opts = SimOptions { dynamics: env.cfg.dynamics, sensor_noise: false, seed: 0 };
+    let mut sim = Sim::new(sc, target, &opts).expect("a generated world without obstacles is valid");
+    let mut observer = env.observer.clone();
+    let mut obs = vec![0.0f32; env.obs_len];
+    let pose = sim.estimated_pose();
+    let d0 = (sim.target() - pose.position()).norm();
+    let divisor = env.cfg.distance_scale.divisor(workspace_diagonal(sc), d0);
+    observer.reset(sim.time(), pose, sim.ranges(), sim.target(), divisor, &mut obs);
+    for k in 0..h.steps {
+        if k % h.every == 0 {
+            out.push(trinav_ppo::Anchor { obs: obs.clone(), action: vec![0.0] });
+        }
+        let report = sim.step(0.0).expect("a zero command is always accepted");
+        if report.termination.is_some() {
+            break;
+        }
+        observer.set_last_command(0.0);
+        observer.observe(sim.time(), sim.estimated_pose(), sim.ranges(), sim.target(), &mut obs);
+    }
+}
+
 fn workspace_diagonal(s: &Scenario) -> f64 {
     s.workspace.width().hypot(s.workspace.height())
 }
@@ -306,6 +361,10 @@ impl Env for NavEnv {
         // symmetric; S-shape's sweep in training is the one part that is not.
         let (obs_source, obs_sign) = self.observer.mirror()?;
         Some(trinav_ppo::Mirror { obs_source, obs_sign, act_sign: vec![-1.0] })
+    }
+
+    fn anchors(&self) -> Vec<trinav_ppo::Anchor> {
+        hold_anchors(self)
     }
 
     fn teacher_action(&mut self, out: &mut [f32]) -> bool {

@@ -797,3 +797,77 @@ fn the_mirror_of_a_state_is_the_state_of_the_mirrored_flight() {
     assert!(oa[84..].iter().any(|&v| v < 1.0), "the memory holds the returns");
     assert!(oa[..64].iter().any(|&v| v != 0.0), "the grid holds marks");
 }
+
+/// The hold anchors are states with nothing in range and the target dead ahead: a zero
+/// bearing now and a step before, every range "no return", nothing marked on the map;
+/// the same each time they are asked for (a resumed run rebuilds them).
+#[test]
+fn hold_anchors_are_clear_states_with_the_target_dead_ahead() {
+    let h = trinav_nav::config::HoldAnchors::default();
+    for name in ["paper-standard-dagger", "paper-nomap-mix", "trinav"] {
+        let env = NavEnv::new(trinav_nav::presets::preset(name).unwrap().env).unwrap();
+        let anchors = env.anchors();
+        assert_eq!(anchors.len(), h.worlds * h.steps / h.every, "{name}");
+        assert_eq!(env.anchors(), anchors, "{name}");
+        let distinct_l: std::collections::BTreeSet<u32> =
+            anchors.iter().map(|a| a.obs[0].to_bits()).collect();
+        for a in &anchors {
+            assert_eq!(a.action, vec![0.0], "{name}");
+            assert_eq!(a.obs.len(), env.obs_dim(), "{name}");
+            match name {
+                // 64 map features, then l, Psi, l(t-1), Psi(t-1): no obstacle marks (the
+                // target's valley is negative), a zero bearing.
+                "paper-standard-dagger" => {
+                    assert!(a.obs[..64].iter().all(|g| *g <= 0.0), "{name}: {:?}", &a.obs[..64]);
+                    assert!(a.obs[65].abs() < 1e-6 && a.obs[67].abs() < 1e-6, "{name}: {:?}", &a.obs[64..]);
+                }
+                // l, Psi, l(t-1), Psi(t-1), three ranges now and a step before (1: none).
+                "paper-nomap-mix" => {
+                    assert!(a.obs[1].abs() < 1e-6 && a.obs[3].abs() < 1e-6, "{name}: {:?}", a.obs);
+                    assert!(a.obs[4..].iter().all(|r| *r == 1.0), "{name}: {:?}", a.obs);
+                }
+                _ => {}
+            }
+        }
+        // Drawn from several worlds: the distances to the target differ.
+        if name == "paper-nomap-mix" {
+            assert!(distinct_l.len() >= h.worlds, "{name}: {} distinct distances", distinct_l.len());
+        }
+    }
+}
+
+/// A dead zone flies each world three times, the start heading off by -dz, 0 and +dz;
+/// the anchors' bearing is then up to dz / pi. Out-of-range settings name their field.
+#[test]
+fn hold_anchors_with_a_dead_zone_and_their_settings() {
+    use trinav_nav::config::HoldAnchors;
+    let mut cfg = trinav_nav::presets::preset("paper-nomap-mix").unwrap().env;
+    cfg.hold_anchors = HoldAnchors { dead_zone_rad: 0.05, every: 1, ..HoldAnchors::default() };
+    let env = NavEnv::new(cfg.clone()).unwrap();
+    let anchors = env.anchors();
+    assert_eq!(anchors.len(), 3 * 8 * 8);
+    let psi_max = anchors.iter().map(|a| a.obs[1]).fold(0.0f32, f32::max);
+    let expect = 0.05 / std::f32::consts::PI;
+    // The bearing grows as the vehicle closes in off the line (0.05 rad at the start).
+    assert!(psi_max >= 0.99 * expect && psi_max < 2.0 * expect, "largest Psi {psi_max}, dead zone {expect}");
+    let first = anchors.iter().step_by(8).map(|a| a.obs[1]);
+    assert!(
+        first.clone().all(|p| p < 1e-6 || (p - expect).abs() < 1e-3 * expect),
+        "{:?}",
+        first.collect::<Vec<_>>()
+    );
+    for (field, h) in [
+        ("hold_anchors.worlds", HoldAnchors { worlds: 0, ..HoldAnchors::default() }),
+        ("hold_anchors.steps", HoldAnchors { steps: 65, ..HoldAnchors::default() }),
+        ("hold_anchors.every", HoldAnchors { every: 9, ..HoldAnchors::default() }),
+        ("hold_anchors.dead_zone_rad", HoldAnchors { dead_zone_rad: -0.1, ..HoldAnchors::default() }),
+    ] {
+        cfg.hold_anchors = h;
+        let e = cfg.validate().unwrap_err();
+        assert_eq!(e.field, field, "{e}");
+    }
+    // The default is not written, so existing environment files stay as they are.
+    assert!(!toml::to_string(&trinav_nav::presets::preset("paper-nomap-mix").unwrap().env)
+        .unwrap()
+        .contains("hold_anchors"));
+}
