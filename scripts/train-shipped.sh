@@ -54,6 +54,14 @@ best_over_suites() {
     awk '{ s[$2] += $1; n[$2]++ } END { for (m in s) printf "%.6f %s\n", s[m] / n[m], m }' |
     sort -k1,1nr -k2,2 | tee "$3/ranking.txt" | head -1
 }
+# reaction_gate METHODS: of the comma-separated candidates METHODS (checkpoints, flown as
+# their actor alone), those that pass the most of the four reaction checks of `trinav
+# react` (docs/training.md, "Reaction tests"), comma-separated, in their order.
+reaction_gate() {
+  "$bin" react --methods "$1" |
+    awk -F'|' '/^\| policy:/ { n = 0; for (i = 3; i <= NF; i++) if ($i ~ /^ pass/) n++; gsub(/ /, "", $2); print n, $2 }' |
+    awk '{ n[NR] = $1; m[NR] = $2; if ($1 > top) top = $1 } END { for (i = 1; i <= NR; i++) if (n[i] == top) printf "%s%s", (c++ ? "," : ""), m[i]; print "" }'
+}
 # install PRESET RANKING_LINE: copies the checkpoint a "score policy:DIR[+sshape]" line
 # names, and its run's progress.csv, into policies/PRESET/.
 install() {
@@ -114,11 +122,13 @@ echo "$p: best on the lab scenarios: $(head -1 "$out/validation-$p/ranking.txt")
 install "$p" "$(head -1 "$out/validation-$p/ranking.txt")"
 # The presets trained over the paper and dense suites and the world families
 # (docs/training.md, "Imitating the oracle" and after): paper-standard-dagger and
-# paper-enhanced-dagger (the paper's map actor and state with the imitation term; the two
-# train identically, a given seed gives the same weights, and the enhanced one flies with
-# S-shape), paper-nomap-mix and paper-nomap-sshape-mix (the paper's no-map variants,
-# plain PPO) and trinav (ppo-trinav, with the imitation term). Seeds 1-4; the last
-# checkpoint of each seed flies the validation layouts (1000-1047 x 4 targets, six
+# paper-enhanced-dagger (the paper's map actor and state with the imitation term and the
+# hold anchors; the two train identically, a given seed gives the same weights, and the
+# enhanced one flies with S-shape), paper-nomap-mix and paper-nomap-sshape-mix (the
+# paper's no-map variants, plain PPO with the hold anchors) and trinav (ppo-trinav, with
+# the imitation term). Seeds 1-4; the last
+# checkpoint of each seed first flies the four reaction checks (its actor alone); those
+# passing the most of them fly the validation layouts (1000-1047 x 4 targets, six
 # congested cells) of the calibrated paper suite and of the forest, walls, arena and
 # traffic families, each with its S-shape wrapper where it has one, and the seed with the
 # highest mean success over the five (each weighing the same) ships.
@@ -128,8 +138,11 @@ wait
 for p in "${over_families[@]}"; do
   suffix=""
   case "$p" in paper-enhanced-dagger|paper-nomap-sshape-mix) suffix="+sshape" ;; esac
-  methods=""
-  for s in "${seeds[@]}"; do methods+="${methods:+,}policy:$out/$p-s$s/checkpoints/last$suffix"; done
+  actors=""
+  for s in "${seeds[@]}"; do actors+="${actors:+,}policy:$out/$p-s$s/checkpoints/last"; done
+  passers=$(reaction_gate "$actors")
+  echo "$p: passing the most reaction checks: $passers"
+  methods=$(echo "$passers" | tr ',' '\n' | sed "s/\$/$suffix/" | paste -sd, -)
   best=$(best_over_suites "paper forest walls arena traffic" "$methods" "$out/validation-$p")
   echo "$p: best on validation: $best"
   install "$p" "$best"

@@ -3,22 +3,25 @@
 //! alone (`policy:DIR`, no S-shape wrapper: the S-shape sweep is a deliberate command
 //! when the actor holds still), kinematic model, noise off.
 //!
-//! The checks themselves are `trinav_eval::reactions` (and `trinav react`). The shipped
-//! policies other than `ppo-trinav` fail some of them (docs/training.md, "Reaction tests",
-//! has the measured commands), so the check over all of them is ignored until policies
-//! that pass ship: `cargo test -p trinav-eval --test reactions -- --ignored`.
+//! The checks themselves are `trinav_eval::reactions` (and `trinav react`). `ppo-trinav`
+//! and the paper's map actor as shipped (`paper-standard-dagger`, the same actor as
+//! `paper-enhanced-dagger`) pass all four, a test that runs in CI; the other shipped
+//! policies fail some (docs/training.md, "Reaction tests", has the measured commands), so
+//! the check over all of them is ignored until policies that pass ship:
+//! `cargo test -p trinav-eval --test reactions -- --ignored`.
 
 use std::path::{Path, PathBuf};
 use trinav_eval::reactions::{react, Check};
 use trinav_eval::registry::Registry;
 use trinav_sim::Scenario;
 
-const POLICIES: [&str; 10] = [
+const POLICIES: [&str; 11] = [
     "paper-standard",
     "paper-enhanced",
     "paper-nomap",
     "paper-nomap-sshape",
     "trinav-avoid",
+    "trinav-lab",
     "paper-standard-dagger",
     "paper-enhanced-dagger",
     "paper-nomap-mix",
@@ -71,10 +74,12 @@ fn the_checks_tell_a_planner_that_reacts_from_one_that_does_not() {
     assert!(format!("{e:#}").contains("no-such-planner"), "{e:#}");
 }
 
-/// `ppo-trinav` passes every check (the others are the ignored test below).
+/// `ppo-trinav` and the paper's map actor trained with the hold anchors pass every check
+/// (the others are the ignored test below).
 #[test]
-fn ppo_trinav_reacts_to_what_its_beams_show() {
-    let failed = failures("trinav");
+fn ppo_trinav_and_the_dagger_actor_react_to_what_their_beams_show() {
+    let failed: Vec<String> =
+        ["trinav", "paper-standard-dagger", "paper-enhanced-dagger"].into_iter().flat_map(failures).collect();
     assert!(failed.is_empty(), "{failed:#?}");
 }
 

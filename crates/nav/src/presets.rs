@@ -105,6 +105,21 @@ pub fn imitation_ppo() -> PpoConfig {
     PpoConfig { bc_coef: 1.0, bc_anneal_frac: 0.5, ..PpoConfig::paper() }
 }
 
+/// The `-dagger` presets' PPO: [`imitation_ppo`] plus the anchor term at weight 1 on the
+/// hold anchors (nothing in range, the target dead ahead: command 0), which the paper's
+/// state, holding |e| / pi, cannot otherwise learn to hold straight in (docs/training.md,
+/// "Holding straight when nothing is seen").
+pub fn dagger_ppo() -> PpoConfig {
+    PpoConfig { anchor_coef: 1.0, ..imitation_ppo() }
+}
+
+/// The `-mix` presets' PPO: the paper's settings plus the same anchor term. (With
+/// S-shape an actor's command below 0.1 rad/s is S-shape's sweep in flight; the anchors
+/// teach the actor that command where nothing is seen.)
+pub fn nomap_mix_ppo() -> PpoConfig {
+    PpoConfig { anchor_coef: 1.0, ..PpoConfig::paper() }
+}
+
 /// Width of `trinav-avoid`'s target mark (cells): 0.125 m at 32 cells/m, cut at 0.375 m.
 pub const AVOID_TARGET_SIGMA_CELLS: f64 = 4.0;
 
@@ -197,7 +212,15 @@ pub fn preset(name: &str) -> Option<Preset> {
         name,
         method,
         env,
-        ppo: if imitates { imitation_ppo() } else { PpoConfig::paper() },
+        ppo: if name.ends_with("-dagger") {
+            dagger_ppo()
+        } else if name.ends_with("-mix") {
+            nomap_mix_ppo()
+        } else if imitates {
+            imitation_ppo()
+        } else {
+            PpoConfig::paper()
+        },
         execution_sshape: s_exec,
         long_steps: LONG_STEPS,
         seed: 1,
@@ -255,7 +278,8 @@ mod tests {
             assert_eq!(suites.as_slice(), TRINAV_SUITES.as_slice(), "{dagger}");
             env.world = WorldDistribution::Suite { suite: Suite::Dense, cells: cells.clone() };
             assert_eq!(env, p.env, "{dagger}");
-            assert_eq!(d.ppo, imitation_ppo());
+            let ppo = if dagger == "trinav" { imitation_ppo() } else { dagger_ppo() };
+            assert_eq!(d.ppo, ppo, "{dagger}");
             assert_eq!(d.execution_sshape, p.execution_sshape);
         }
     }
@@ -271,7 +295,8 @@ mod tests {
             assert_eq!(suites.as_slice(), TRINAV_SUITES.as_slice(), "{mix}");
             env.world = WorldDistribution::Suite { suite: Suite::Dense, cells: cells.clone() };
             assert_eq!(env, p.env, "{mix}");
-            assert_eq!((m.ppo, m.execution_sshape), (p.ppo, p.execution_sshape), "{mix}");
+            assert_eq!(p.ppo, PpoConfig::paper(), "{paper}");
+            assert_eq!((m.ppo, m.execution_sshape), (nomap_mix_ppo(), p.execution_sshape), "{mix}");
         }
     }
 
