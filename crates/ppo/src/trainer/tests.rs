@@ -51,8 +51,7 @@ fn minibatch_gradient_matches_finite_differences() {
     // after those (or right after the states without the mirror term).
     let reflected: Vec<f32> = mb.obs.chunks_exact(3).flat_map(|r| [r[1], r[0], -r[2]]).collect();
     let anchors: Vec<f32> = (0..3 * 3).map(|_| rng.random_range(-1.0..1.0)).collect();
-    let with_mirror: Vec<f32> = mb.obs.iter().chain(&reflected).chain(&anchors).copied().collect();
-    let without_mirror: Vec<f32> = mb.obs.iter().chain(&anchors).copied().collect();
+    let states = mb.obs.clone();
     // Old log-probs: current ones shifted so ratios fall well inside and well outside
     // the clip range (away from the kinks at 1 +- clip).
     let mut ws = model.actor.workspace(b);
@@ -78,7 +77,13 @@ fn minibatch_gradient_matches_finite_differences() {
         (None, 0.7, false, 1.0, 0.6, 0.8),
     ];
     for (clip_vf, bc, bc_nll, ppo_w, mirror, anchor) in cases {
-        mb.actor_obs = if mirror > 0.0 { with_mirror.clone() } else { without_mirror.clone() };
+        mb.actor_obs = states.clone();
+        if mirror > 0.0 {
+            mb.actor_obs.extend_from_slice(&reflected);
+        }
+        if anchor > 0.0 {
+            mb.actor_obs.extend_from_slice(&anchors);
+        }
         let c =
             LossCoefs { clip: 0.2, clip_vf, ent_coef: 0.05, vf_coef: 0.5, bc, mirror, anchor, bc_nll, ppo_w };
         let mut gws = GradWorkspace::new(&model, b);
