@@ -1,7 +1,8 @@
 //! The teacher a policy imitates during training (PPO's imitation term,
 //! `PpoConfig::bc_coef`): the oracle planner, asked for its command in every state the
 //! student visits (DAgger labels), knowing either the whole world or only what the beams
-//! have returned so far.
+//! have returned so far; or `mpc+shield+fence`, which knows only the vehicle's own
+//! readings.
 //!
 //! The student drives; the teacher never acts. After each step the teacher's internal
 //! yaw-rate model is advanced with the command that was applied
@@ -10,7 +11,9 @@
 
 use serde::{Deserialize, Serialize};
 use trinav_core::{ConfigError, Planner, Shape, WorldOracle};
-use trinav_planners::{Oracle, OracleConfig};
+use trinav_planners::{
+    Geofence, GeofenceConfig, Mpc, MpcConfig, Oracle, OracleConfig, Rect, Shield, ShieldConfig,
+};
 use trinav_sim::{Sim, World};
 
 /// What the teacher knows of the world.
@@ -24,6 +27,11 @@ pub enum TeacherKnowledge {
     /// episode, and nothing of the others: the decisions a student could in principle
     /// reproduce from its own readings.
     Seen,
+    /// Nothing but the vehicle's own readings: the MPC planner behind the shield and the
+    /// geofence (the `mpc+shield+fence` method, default settings), planning on every step
+    /// whether or not a label is asked, so its memory of returns is the one it would keep
+    /// flying. A student with the same readings could in principle reproduce all of it.
+    Sensing,
 }
 
 /// The teacher of the imitation term.
@@ -43,12 +51,22 @@ impl TeacherConfig {
     }
 }
 
-/// One environment's teacher: the oracle planner and which obstacles have been seen.
-#[derive(Debug, Clone)]
+/// `mpc+shield+fence`, the `sensing` teacher.
+type SensingPlanner = Geofence<Shield<Mpc>>;
+
+/// One environment's teacher: the oracle planner and which obstacles have been seen, or
+/// the sensing planner and its command for the current state.
 pub struct Teacher {
     knows: TeacherKnowledge,
     oracle: Oracle,
     seen: Vec<bool>,
+    sensing: Option<(SensingPlanner, f64)>,
+}
+
+impl std::fmt::Debug for Teacher {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Teacher").field("knows", &self.knows).field("seen", &self.seen_count()).finish()
+    }
 }
 
 /// The world as the `seen` teacher knows it.
@@ -68,7 +86,7 @@ impl Teacher {
     pub fn new(cfg: &TeacherConfig) -> Result<Self, ConfigError> {
         cfg.validate()?;
         let oracle = Oracle::new(cfg.oracle).map_err(|e| e.within("teacher"))?;
-        Ok(Self { knows: cfg.knows, oracle, seen: Vec::new() })
+        Ok(Self { knows: cfg.knows, oracle, seen: Vec::new(), sensing: None })
     }
 
     /// Starts an episode in `sim` (after its reset).
@@ -77,6 +95,18 @@ impl Teacher {
         self.seen.clear();
         self.seen.resize(sim.world().len(), false);
         self.mark(sim);
+        if self.knows == TeacherKnowledge::Sensing {
+            let w = &sim.scenario().workspace;
+            let ws = Rect { x_min: w.x_min, x_max: w.x_max, y_min: w.y_min, y_max: w.y_max };
+            // Default settings on a generated training world: valid by construction (the
+            // smallest room, 1.5 m, leaves room inside the fence's 0.15 m margin).
+            let mpc = Mpc::new(MpcConfig::default()).expect("default MPC settings are valid");
+            let shield = Shield::new(ShieldConfig::default(), mpc).expect("default shield settings are valid");
+            let planner = Geofence::new(GeofenceConfig::default(), ws, shield)
+                .expect("a training workspace leaves room inside the geofence");
+            self.sensing = Some((planner, 0.0));
+            self.plan(sim);
+        }
     }
 
     /// Records the command `cmd` (rad/s, within bounds) that `sim` has just applied for
@@ -84,6 +114,18 @@ impl Teacher {
     pub fn after_step(&mut self, cmd: f64, sim: &Sim) {
         self.oracle.commit(cmd, sim.scenario().vehicle.dt);
         self.mark(sim);
+        if sim.termination().is_none() {
+            self.plan(sim);
+        }
+    }
+
+    /// The sensing planner's command for `sim`'s current state, kept for the label.
+    fn plan(&mut self, sim: &Sim) {
+        if let Some((p, cmd)) = &mut self.sensing {
+            let mut input = sim.planner_input();
+            input.oracle = None;
+            *cmd = p.plan(&input);
+        }
     }
 
     fn mark(&mut self, sim: &Sim) {
@@ -94,6 +136,9 @@ impl Teacher {
 
     /// The teacher's command (rad/s) in `sim`'s current state; its own state is unchanged.
     pub fn action(&mut self, sim: &Sim) -> f64 {
+        if let Some((_, cmd)) = &self.sensing {
+            return *cmd;
+        }
         let mut input = sim.planner_input();
         let seen = SeenWorld { world: sim.world(), seen: &self.seen };
         if self.knows == TeacherKnowledge::Seen {

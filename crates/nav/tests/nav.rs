@@ -871,3 +871,35 @@ fn hold_anchors_with_a_dead_zone_and_their_settings() {
         .unwrap()
         .contains("hold_anchors"));
 }
+
+/// The `sensing` teacher is `mpc+shield+fence`: driven by its own labels, it commands
+/// what that planner commands when it flies the episode itself (noise on).
+#[test]
+fn the_sensing_teacher_is_mpc_behind_the_shield_and_the_fence() {
+    use trinav_nav::{Teacher, TeacherConfig, TeacherKnowledge};
+    use trinav_planners::{Geofence, GeofenceConfig, Mpc, MpcConfig, Rect, Shield, ShieldConfig};
+    use trinav_sim::{Level, Sim, SimOptions, Suite, SuiteSize};
+    let sc = Suite::Paper.cell(SuiteSize::S5, Level::High, 3);
+    let opts = SimOptions { seed: 5, ..SimOptions::default() };
+    let w = &sc.workspace;
+    let ws = Rect { x_min: w.x_min, x_max: w.x_max, y_min: w.y_min, y_max: w.y_max };
+    let mpc = Mpc::new(MpcConfig::default()).unwrap();
+    let mut planner =
+        Geofence::new(GeofenceConfig::default(), ws, Shield::new(ShieldConfig::default(), mpc).unwrap()).unwrap();
+    let mut sim = Sim::new(&sc, 0, &opts).unwrap();
+    let flown = trinav_sim::run_episode(&mut sim, &mut planner).unwrap();
+    let want: Vec<f64> = flown.records.iter().map(|r| r.r_cmd).collect();
+    let mut teacher = Teacher::new(&TeacherConfig { knows: TeacherKnowledge::Sensing, ..Default::default() }).unwrap();
+    let mut sim = Sim::new(&sc, 0, &opts).unwrap();
+    teacher.reset(&sim);
+    let (lo, hi) = (sc.vehicle.r_min, sc.vehicle.r_max);
+    let mut got = Vec::new();
+    while sim.termination().is_none() {
+        let r = teacher.action(&sim);
+        got.push(r);
+        sim.step(r).unwrap();
+        teacher.after_step(r.clamp(lo, hi), &sim);
+    }
+    assert!(want.len() > 20, "{} steps", want.len());
+    assert_eq!(got, want);
+}
