@@ -101,7 +101,8 @@ impl Teacher {
             // Default settings on a generated training world: valid by construction (the
             // smallest room, 1.5 m, leaves room inside the fence's 0.15 m margin).
             let mpc = Mpc::new(MpcConfig::default()).expect("default MPC settings are valid");
-            let shield = Shield::new(ShieldConfig::default(), mpc).expect("default shield settings are valid");
+            let shield =
+                Shield::new(ShieldConfig::default(), mpc).expect("default shield settings are valid");
             let planner = Geofence::new(GeofenceConfig::default(), ws, shield)
                 .expect("a training workspace leaves room inside the geofence");
             self.sensing = Some((planner, 0.0));

@@ -885,11 +885,13 @@ fn the_sensing_teacher_is_mpc_behind_the_shield_and_the_fence() {
     let ws = Rect { x_min: w.x_min, x_max: w.x_max, y_min: w.y_min, y_max: w.y_max };
     let mpc = Mpc::new(MpcConfig::default()).unwrap();
     let mut planner =
-        Geofence::new(GeofenceConfig::default(), ws, Shield::new(ShieldConfig::default(), mpc).unwrap()).unwrap();
+        Geofence::new(GeofenceConfig::default(), ws, Shield::new(ShieldConfig::default(), mpc).unwrap())
+            .unwrap();
     let mut sim = Sim::new(&sc, 0, &opts).unwrap();
     let flown = trinav_sim::run_episode(&mut sim, &mut planner).unwrap();
     let want: Vec<f64> = flown.records.iter().map(|r| r.r_cmd).collect();
-    let mut teacher = Teacher::new(&TeacherConfig { knows: TeacherKnowledge::Sensing, ..Default::default() }).unwrap();
+    let mut teacher =
+        Teacher::new(&TeacherConfig { knows: TeacherKnowledge::Sensing, ..Default::default() }).unwrap();
     let mut sim = Sim::new(&sc, 0, &opts).unwrap();
     teacher.reset(&sim);
     let (lo, hi) = (sc.vehicle.r_min, sc.vehicle.r_max);
