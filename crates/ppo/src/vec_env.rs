@@ -256,6 +256,12 @@ impl VecEnv {
         self.mirror.as_ref()
     }
 
+    /// Env 0's anchors ([`crate::Env::anchors`]; they depend on the configuration only,
+    /// which every env shares).
+    pub fn anchors(&self) -> Vec<crate::env::Anchor> {
+        self.slots[0].env.anchors()
+    }
+
     /// Number of envs.
     pub fn len(&self) -> usize {
         self.slots.len()

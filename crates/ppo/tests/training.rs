@@ -515,23 +515,28 @@ fn training_progress_reaches_every_env_before_each_rollout_and_resumes_exactly()
     assert!(straight.params() == resumed.params(), "weights differ after resume");
 }
 
-#[test]
-fn the_mirror_term_pulls_the_policy_towards_commuting_with_the_reflection() {
-    // A teacher biased to one side (0.6 x + 0.3), with the reflection x -> -x, a -> -a: the
-    // mirror term pulls the policy towards the teacher's odd part.
-    let factory = || {
-        Box::new(|_i: usize| {
-            Box::new(Imitate { bias: 0.3, mirrored: true, ..Imitate::new() }) as Box<dyn Env>
-        }) as Box<trinav_ppo::EnvFactory>
-    };
-    let cfg = |mirror_coef: f64| PpoConfig { bc_coef: 2.0, mirror_coef, ent_coef: 0.0, ..small_cfg() };
+/// Two trainers on `Imitate` envs built by `env`, one with `cfg(coef)` and one with
+/// `cfg(0)`, after 40 updates side by side.
+fn with_and_without(env: fn() -> Imitate, cfg: impl Fn(f64) -> PpoConfig, coef: f64) -> (Trainer, Trainer) {
+    let factory =
+        || Box::new(move |_i: usize| Box::new(env()) as Box<dyn Env>) as Box<trinav_ppo::EnvFactory>;
     let total = 40 * 3 * 64;
-    let mut with = Trainer::new(cfg(2.0), factory(), None, 5).unwrap();
+    let mut with = Trainer::new(cfg(coef), factory(), None, 5).unwrap();
     let mut without = Trainer::new(cfg(0.0), factory(), None, 5).unwrap();
     for _ in 0..40 {
         with.update(total).unwrap();
         without.update(total).unwrap();
     }
+    (with, without)
+}
+
+#[test]
+fn the_mirror_term_pulls_the_policy_towards_commuting_with_the_reflection() {
+    // A teacher biased to one side (0.6 x + 0.3), with the reflection x -> -x, a -> -a: the
+    // mirror term pulls the policy towards the teacher's odd part.
+    let cfg = |mirror_coef: f64| PpoConfig { bc_coef: 2.0, mirror_coef, ent_coef: 0.0, ..small_cfg() };
+    let (with, without) =
+        with_and_without(|| Imitate { bias: 0.3, mirrored: true, ..Imitate::new() }, cfg, 2.0);
     // Imitation alone learns the bias; with the mirror term (weight 2 against the
     // imitation's 2) the best compromise at x = 0 is 0.3 / 5 = 0.06, and the means at x
     // and -x are close to opposite.
@@ -565,19 +570,9 @@ fn the_anchor_term_holds_the_anchor_action_where_the_teacher_says_otherwise() {
     // The teacher says 0.6 x; one anchor says -0.4 at x = 0.5 (where the teacher says
     // 0.3). Rollout states are uniform on [-1, 1], so without the term the anchor is one
     // point among many.
-    let factory = || {
-        Box::new(|_i: usize| {
-            Box::new(Imitate { anchor: Some((0.5, -0.4)), ..Imitate::new() }) as Box<dyn Env>
-        }) as Box<trinav_ppo::EnvFactory>
-    };
     let cfg = |anchor_coef: f64| PpoConfig { bc_coef: 2.0, anchor_coef, ent_coef: 0.0, ..small_cfg() };
-    let total = 40 * 3 * 64;
-    let mut with = Trainer::new(cfg(4.0), factory(), None, 5).unwrap();
-    let mut without = Trainer::new(cfg(0.0), factory(), None, 5).unwrap();
-    for _ in 0..40 {
-        with.update(total).unwrap();
-        without.update(total).unwrap();
-    }
+    let (with, without) =
+        with_and_without(|| Imitate { anchor: Some((0.5, -0.4)), ..Imitate::new() }, cfg, 4.0);
     assert!(mean_action(&without, 0.5) > 0.2, "imitation alone: {}", mean_action(&without, 0.5));
     assert!(mean_action(&with, 0.5) < 0.0, "with the anchor term: {}", mean_action(&with, 0.5));
     // Far from the anchor the teacher still rules.

@@ -77,17 +77,17 @@ struct Anchors {
 }
 
 impl Anchors {
-    /// `env`'s anchors, checked against its sizes; an error names `anchor_coef` when it
-    /// has none.
-    fn of(env: &dyn Env, coef: f64) -> Result<Anchors, PpoError> {
-        let list = env.anchors();
+    /// The envs' anchors (env 0's), checked against their sizes; an error names
+    /// `anchor_coef` when there are none.
+    fn of(venv: &VecEnv, coef: f64) -> Result<Anchors, PpoError> {
+        let list = venv.anchors();
         if list.is_empty() {
             return Err(PpoError::Config(crate::error::ConfigError::new(
                 "anchor_coef",
                 format!("is {coef} but the environment has no anchors (Env::anchors); set it to 0"),
             )));
         }
-        let (od, ad) = (env.obs_dim(), env.act_dim());
+        let (od, ad) = (venv.obs_dim(), venv.act_dim());
         let mut a = Anchors::default();
         for (k, x) in list.iter().enumerate() {
             if x.obs.len() != od || x.action.len() != ad {
@@ -129,11 +129,8 @@ impl Trainer {
                 ),
             )));
         }
-        let anchors = if cfg.anchor_coef > 0.0 {
-            Anchors::of(&*make_env(0), cfg.anchor_coef)?
-        } else {
-            Anchors::default()
-        };
+        let anchors =
+            if cfg.anchor_coef > 0.0 { Anchors::of(&venv, cfg.anchor_coef)? } else { Anchors::default() };
         let eval_env = make_eval_env.map(|f| f(0));
         if let Some(e) = &eval_env {
             if e.obs_dim() != od || e.act_dim() != ad {

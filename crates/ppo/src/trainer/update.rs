@@ -202,7 +202,6 @@ impl Trainer {
                 b.mb.act_sign.clone_from(&m.act_sign);
             }
             if anchors {
-                let ad = self.venv.act_dim();
                 let k = self.anchors.actions.len() / ad;
                 let n = k.min(ANCHORS_PER_MINIBATCH);
                 b.mb.anchor_actions.clear();
