@@ -206,7 +206,11 @@ pub struct NavEnvConfig {
 /// worlds are drawn from the training distribution with a fixed seed, emptied of every
 /// obstacle, and flown straight at the target for `steps` steps, noise off, through the
 /// env's own observer; every `every`-th state is an anchor. With a dead zone each world is
-/// also flown with the start heading off by -dead_zone_rad and +dead_zone_rad.
+/// also flown with the start heading off by -dead_zone_rad and +dead_zone_rad. With
+/// `keep_walls` only the cylinders are removed: a room's walls stay in view, as they do in
+/// every state of a policy trained in rooms, and a world whose straight line from the start
+/// to the target passes within [`HOLD_WALL_CLEARANCE_M`] of a wall is skipped (the next one
+/// is drawn), so the line is still clear.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct HoldAnchors {
@@ -218,11 +222,17 @@ pub struct HoldAnchors {
     pub every: usize,
     /// Half-width of the dead zone (rad; range [0, 0.2], default 0: dead ahead only).
     pub dead_zone_rad: f64,
+    /// Keep the worlds' walls (default false: every obstacle is removed).
+    pub keep_walls: bool,
 }
+
+/// Smallest surface distance (m) from the start-target line to a wall kept by
+/// [`HoldAnchors::keep_walls`]: the body radius (0.07 m) with a margin.
+pub const HOLD_WALL_CLEARANCE_M: f64 = 0.2;
 
 impl Default for HoldAnchors {
     fn default() -> Self {
-        HoldAnchors { worlds: 8, steps: 8, every: 2, dead_zone_rad: 0.0 }
+        HoldAnchors { worlds: 8, steps: 8, every: 2, dead_zone_rad: 0.0, keep_walls: false }
     }
 }
 

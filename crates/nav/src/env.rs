@@ -204,9 +204,21 @@ fn hold_anchors(env: &NavEnv) -> Vec<trinav_ppo::Anchor> {
     let mut rng = ChaCha8Rng::seed_from_u64(ANCHOR_SEED);
     let offsets: &[f64] = if h.dead_zone_rad > 0.0 { &[0.0, -1.0, 1.0] } else { &[0.0] };
     let mut out = Vec::new();
-    for _ in 0..h.worlds {
+    let (mut kept, mut drawn) = (0, 0);
+    // With walls kept a world may be skipped; the draws are bounded so a distribution whose
+    // lines all pass by walls ends with fewer anchors (none is refused by the trainer).
+    while kept < h.worlds && drawn < HOLD_MAX_DRAWS_PER_WORLD * h.worlds {
+        drawn += 1;
         let (mut world, target) = sample_world(&env.cfg.world, &mut rng);
-        world.obstacles.clear();
+        if h.keep_walls {
+            world.obstacles.retain(|o| matches!(o, ObstacleSpec::Wall { .. }));
+            if !line_clear_of_walls(&world, target) {
+                continue;
+            }
+        } else {
+            world.obstacles.clear();
+        }
+        kept += 1;
         for k in offsets {
             let mut sc = world.clone();
             let t = &sc.targets[target];
@@ -216,6 +228,22 @@ fn hold_anchors(env: &NavEnv) -> Vec<trinav_ppo::Anchor> {
         }
     }
     out
+}
+
+/// How many worlds [`hold_anchors`] draws at most per world it keeps.
+const HOLD_MAX_DRAWS_PER_WORLD: usize = 16;
+
+/// Whether the straight line from `sc`'s start to its target `target` stays at least
+/// `HOLD_WALL_CLEARANCE_M` from every obstacle of `sc` (sampled every 0.02 m).
+fn line_clear_of_walls(sc: &Scenario, target: usize) -> bool {
+    let world = trinav_sim::World::new(sc.workspace, &sc.obstacles);
+    let a = Vec2::new(sc.start.x, sc.start.y);
+    let b = Vec2::new(sc.targets[target].x, sc.targets[target].y);
+    let n = ((b - a).norm() / 0.02).ceil().max(1.0) as usize;
+    (0..=n).all(|i| {
+        let p = a + (b - a) * (i as f64 / n as f64);
+        world.clearance(p).is_none_or(|(_, surface)| surface >= crate::config::HOLD_WALL_CLEARANCE_M)
+    })
 }
 
 /// One straight flight of [`hold_anchors`], its kept states appended to `out`.

@@ -836,6 +836,29 @@ fn hold_anchors_are_clear_states_with_the_target_dead_ahead() {
     }
 }
 
+/// With `keep_walls` a room's walls stay in the anchors' view: in the lab room every
+/// anchor sees a wall (its three ranges after the map are not all "no return"), without it
+/// none does; the bearing is zero either way, and the default does not keep them.
+#[test]
+fn hold_anchors_can_keep_a_rooms_walls_in_view() {
+    use trinav_nav::config::HoldAnchors;
+    let mut cfg = trinav_nav::presets::preset("trinav-lab").unwrap().env;
+    assert!(!HoldAnchors::default().keep_walls);
+    for keep_walls in [false, true] {
+        cfg.hold_anchors = HoldAnchors { keep_walls, ..HoldAnchors::default() };
+        let env = NavEnv::new(cfg.clone()).unwrap();
+        let anchors = env.anchors();
+        assert_eq!(anchors.len(), 32, "keep_walls {keep_walls}");
+        for a in &anchors {
+            // 64 map features, l, signed bearing, l(t-1), bearing(t-1), three ranges.
+            assert_eq!(a.obs.len(), 71 + 3);
+            assert!(a.obs[65].abs() < 1e-6 && a.obs[67].abs() < 1e-6, "{:?}", &a.obs[64..]);
+            let walls_seen = a.obs[71..].iter().any(|r| *r < 1.0);
+            assert_eq!(walls_seen, keep_walls, "{:?}", &a.obs[71..]);
+        }
+    }
+}
+
 /// A dead zone flies each world three times, the start heading off by -dz, 0 and +dz;
 /// the anchors' bearing is then up to dz / pi. Out-of-range settings name their field.
 #[test]
