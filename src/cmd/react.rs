@@ -2,7 +2,7 @@
 //! table: does each do the obvious thing at a wall ahead, at a close side reading, with
 //! nothing seen, and at a cylinder on the line?
 
-use trinav_eval::reactions::{react, Check};
+use trinav_eval::reactions::{react, Check, Room};
 
 /// Arguments of `trinav react`.
 #[derive(clap::Args)]
@@ -11,6 +11,10 @@ pub struct Args {
     /// Check a learned policy as its actor alone (`policy:DIR`, no `+sshape`).
     #[arg(long, value_delimiter = ',', required = true)]
     pub methods: Vec<String>,
+    /// The kind of world the checks are flown in: `open` (worlds 5-8 m across at 0.5 m/s)
+    /// or `lab` (the paper's 1.63 x 2.0 m room at 0.3 m/s, for policies trained in it).
+    #[arg(long, default_value = "open")]
+    pub room: Room,
     /// Exit with an error when any check fails (for scripts and CI).
     #[arg(long)]
     pub strict: bool,
@@ -21,7 +25,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let registry = trinav_eval::registry::Registry::new(trinav_eval::registry::default_policies_dir());
     // Every name is resolved before anything is flown, so a typo fails at once.
     for m in &args.methods {
-        trinav_eval::runner::PlannerFactory::make(&registry, m, &Check::NothingSeen.world())
+        trinav_eval::runner::PlannerFactory::make(&registry, m, &Check::NothingSeen.world_in(args.room))
             .map_err(|e| anyhow::anyhow!("--methods: `{m}`: {e:#}"))?;
     }
     let names: Vec<&str> = Check::ALL.iter().map(|c| c.name()).collect();
@@ -31,7 +35,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for m in &args.methods {
         let mut cells = Vec::new();
         for c in Check::ALL {
-            let r = react(&registry, m, c)?;
+            let r = react(&registry, m, c, args.room)?;
             failed += usize::from(!r.passed);
             cells.push(format!("{} ({})", if r.passed { "pass" } else { "FAIL" }, r.detail));
         }

@@ -11,10 +11,52 @@
 //!
 //! A learned policy is best checked as its actor alone (`policy:DIR`, no S-shape wrapper:
 //! the S-shape sweep is a deliberate command when the actor holds still).
+//!
+//! The situations are flown in the kind of world a policy is made for ([`Room`]): open
+//! worlds 5-8 m across at the suites' 0.5 m/s, or the paper's 1.63 x 2.0 m lab room at its
+//! 0.3 m/s, with the room's walls seen by the beams. In the room the same four situations
+//! are built from the room's own parts: the wall ahead and the wall along the left are
+//! walls inside it, "nothing seen" is nothing but the room's walls (0.8 m to the sides,
+//! 1.7 m ahead), and the cylinder is one of the lab's 0.1 m posts, 1 m ahead.
 
 use crate::runner::PlannerFactory;
 use anyhow::Context;
-use trinav_sim::{run_episode, Scenario, Sim, SimOptions};
+use trinav_core::Vec2;
+use trinav_sim::{lab_room, run_episode, ObstacleSpec, Scenario, Sim, SimOptions, StartPose, Target};
+
+/// The kind of world the checks are flown in.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Room {
+    /// Open worlds, 5-8 m across, without walls around them, at 0.5 m/s.
+    #[default]
+    Open,
+    /// The paper's 1.63 x 2.0 m lab room (`trinav_sim::lab_room`), at 0.3 m/s.
+    Lab,
+}
+
+impl Room {
+    /// Every room, in the order above.
+    pub const ALL: [Room; 2] = [Room::Open, Room::Lab];
+
+    /// The room's name (`trinav react --room`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Room::Open => "open",
+            Room::Lab => "lab",
+        }
+    }
+}
+
+impl std::str::FromStr for Room {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Room::ALL.into_iter().find(|r| r.name() == s).ok_or_else(|| {
+            let names: Vec<&str> = Room::ALL.iter().map(|r| r.name()).collect();
+            format!("unknown room `{s}` (allowed: {})", names.join(", "))
+        })
+    }
+}
 
 /// One reaction check.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -44,7 +86,45 @@ impl Check {
         }
     }
 
-    /// The world the check flies.
+    /// The world the check flies in `room`.
+    pub fn world_in(self, room: Room) -> Scenario {
+        match room {
+            Room::Open => self.world(),
+            Room::Lab => self.lab_world(),
+        }
+    }
+
+    /// The check's situation inside the lab room: start at (0.3, 0) facing +x along the
+    /// room, the target at its far end unless the situation needs it elsewhere.
+    fn lab_world(self) -> Scenario {
+        let mut sc = lab_room(&format!("reaction-{}-lab", self.name()));
+        sc.start = StartPose { x: 0.3, y: 0.0, yaw: 0.0 };
+        let target = |x: f64, y: f64| Target { x, y, radius: 0.15 };
+        sc.targets = vec![target(1.65, 0.0)];
+        let wall =
+            |a: (f64, f64), b: (f64, f64)| ObstacleSpec::wall(Vec2::new(a.0, a.1), Vec2::new(b.0, b.1), 0.1);
+        match self {
+            // Surface at x = 0.8, 0.5 m ahead; a gap of about 0.3 m beside it on either side.
+            Check::WallAhead => sc.obstacles.push(wall((0.85, -0.45), (0.85, 0.45))),
+            // Surface at y = 0.1: the left beam reads about 0.1 m; the target straight ahead.
+            Check::SideReading => sc.obstacles.push(wall((0.0, 0.15), (1.3, 0.15))),
+            Check::NothingSeen => {}
+            Check::CylinderOnTheLine => {
+                sc.start.x = 0.2;
+                sc.targets = vec![target(1.75, 0.0)];
+                sc.obstacles.push(ObstacleSpec::Cylinder {
+                    x: 1.2,
+                    y: 0.0,
+                    radius: trinav_sim::lab::LAB_OBSTACLE_RADIUS_M,
+                    motion: None,
+                });
+            }
+        }
+        sc.validate().expect("the lab reaction worlds are valid");
+        sc
+    }
+
+    /// The world the check flies in the open ([`Room::Open`]).
     pub fn world(self) -> Scenario {
         let (obstacles, target, half) = match self {
             Check::WallAhead => (
@@ -85,9 +165,15 @@ pub struct Reaction {
     pub detail: String,
 }
 
-/// Flies `method` (any registry name, e.g. `policy:DIR` or `ppo-trinav`) through `check`.
-pub fn react(factory: &dyn PlannerFactory, method: &str, check: Check) -> anyhow::Result<Reaction> {
-    let sc = check.world();
+/// Flies `method` (any registry name, e.g. `policy:DIR` or `ppo-trinav`) through `check`
+/// in `room`.
+pub fn react(
+    factory: &dyn PlannerFactory,
+    method: &str,
+    check: Check,
+    room: Room,
+) -> anyhow::Result<Reaction> {
+    let sc = check.world_in(room);
     let mut planner = factory.make(method, &sc).with_context(|| format!("method `{method}`"))?;
     let mut sim = Sim::new(&sc, 0, &SimOptions { sensor_noise: false, ..SimOptions::default() })?;
     let ep = run_episode(&mut sim, planner.as_mut())?;
