@@ -73,3 +73,27 @@ fn react_prints_the_checks_and_refuses_an_unknown_planner_by_name() {
     assert!(!o.status.success() && err.contains("--methods: `bogus`"), "{err}");
     assert!(o.stdout.is_empty(), "nothing flown before the names are checked");
 }
+
+#[test]
+fn react_flies_the_lab_room_and_refuses_an_unknown_room_naming_the_allowed_ones() {
+    let o = run(&["react", "--room", "lab", "--methods", "oracle,goal"]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(out.contains("| oracle | pass") && out.contains("3 of 8 checks failed"), "{out}");
+    let o = run(&["react", "--room", "hall", "--methods", "oracle"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("'--room") && err.contains("allowed: open, lab"), "{err}");
+}
+
+#[test]
+fn scenario_writes_a_random_lab_room_by_seed() {
+    let o = run(&["scenario", "--lab", "--seed", "1000"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(text.contains("name = \"lab-random-1000\""), "{text}");
+    assert_eq!(run(&["scenario", "--lab", "--seed", "1000"]).stdout, o.stdout, "seeded");
+    assert_ne!(run(&["scenario", "--lab", "--seed", "1001"]).stdout, o.stdout);
+    let o = run(&["scenario", "--lab", "--training"]);
+    assert_eq!(o.status.code(), Some(2), "{}", String::from_utf8_lossy(&o.stderr));
+}
