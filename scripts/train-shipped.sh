@@ -8,7 +8,7 @@
 #
 # usage: scripts/train-shipped.sh [OUT_DIR] [TRINAV_BINARY]
 # Defaults: runs/shipped and target/release/trinav (build it with cargo build --release).
-# About 100 minutes on 2 cores (the sum of its parts' measured timings; the imitation
+# About 105 minutes on 2 cores (the sum of its parts' measured timings; the imitation
 # presets train at a quarter of the speed). Same binary, same result: every step is seeded.
 set -euo pipefail
 out=${1:-runs/shipped}
@@ -106,19 +106,25 @@ best=$(best_on_validation dense "$passers" "$out/validation-$p")
 echo "$p: best on validation among the gate's best ($top of 8): $best"
 install "$p" "$best"
 # trinav-lab (beyond the paper, for real flights; docs/flight.md): random layouts of the
-# paper's 1.63 x 2.0 m lab room. Seeds 1-2; the candidate with the most successes on the
-# four lab scenarios (all targets, 8 noisy repeats each) ships. These are the rooms it is
-# meant to fly, so selecting on them is selecting for deployment, not a held-out test.
+# paper's 1.63 x 2.0 m lab room, imitating the oracle. Seeds 1-4; the candidate with the
+# most successes on 48 held-out rooms (`trinav scenario --lab`, layout seeds 1000-1047;
+# training rooms are seeded from 2^32 up), 4 noisy repeats each, ships. The paper's four
+# scenarios in scenarios/lab/ are then its test (docs/flight.md).
 p=trinav-lab
-lab_seeds=(1 2)
+lab_seeds=(1 2 3 4)
 train "$p" "${lab_seeds[@]}"
 wait
+mkdir -p "$out/lab-validation-rooms"
+for s in $(seq 1000 1047); do
+  "$bin" scenario --lab --seed "$s" --out "$out/lab-validation-rooms/room-$s.toml" 2> /dev/null
+done
 methods=""
 for s in "${lab_seeds[@]}"; do methods+="${methods:+,}policy:$out/$p-s$s/checkpoints/best"; done
-"$bin" eval --scenarios scenarios/lab --repeats 8 --methods "$methods" --out "$out/validation-$p" --quiet > /dev/null
+"$bin" eval --scenarios "$out/lab-validation-rooms" --repeats 4 --methods "$methods" --out "$out/validation-$p" \
+  --restart --quiet > /dev/null
 awk -F, 'NR > 1 { g[$1] += $5 } END { for (m in g) print g[m], m }' "$out/validation-$p/summary.csv" \
   | sort -k1,1nr -k2,2 | tee "$out/validation-$p/ranking.txt"
-echo "$p: best on the lab scenarios: $(head -1 "$out/validation-$p/ranking.txt")"
+echo "$p: best on the held-out rooms: $(head -1 "$out/validation-$p/ranking.txt")"
 install "$p" "$(head -1 "$out/validation-$p/ranking.txt")"
 # The presets trained over the paper and dense suites and the world families
 # (docs/training.md, "Imitating the oracle" and after): paper-standard-dagger and

@@ -171,7 +171,7 @@ pub fn preset(name: &str) -> Option<Preset> {
     };
     let name = PRESET_NAMES.iter().find(|n| **n == name).copied()?;
     let mut env = NavEnvConfig { use_map, sshape: s_train, grid, ..base };
-    let imitates = name.ends_with("-dagger") || name == "trinav";
+    let imitates = name.ends_with("-dagger") || name == "trinav" || name == "trinav-lab";
     if imitates {
         env.teacher = Some(TeacherConfig::default());
     }
@@ -199,7 +199,8 @@ pub fn preset(name: &str) -> Option<Preset> {
         // the real-world setting". Random layouts of its 1.63 x 2.0 m room (walls seen by the
         // beams, 0.3 m/s), trinav-avoid's state changes on the paper's 2 x 2 m grid (the room
         // is 2 m long), and the flight's imperfections: Multi-ranger dropouts and Flow-deck
-        // pose noise.
+        // pose noise. It imitates the oracle as `trinav` does (docs/flight.md, "The lab
+        // policy").
         env.world = WorldDistribution::Lab;
         env.grid.target_sigma_cells = Some(AVOID_TARGET_SIGMA_CELLS);
         env.signed_bearing = true;
