@@ -41,7 +41,11 @@ def test_local_sweep_reports_sb3_metrics_and_restarts_from_checkpoints(tmp_path)
         for k in ("rollout/ep_rew_mean", "train/approx_kl", "train/value_loss", "train/learning_rate", "time/fps"):
             assert k in r.metrics, k
         steps_seen = r.metrics_dataframe["time/total_timesteps"].tolist()
-        assert steps_seen[-1] == STEPS and 2048 in steps_seen
+        assert steps_seen[-1] == STEPS
+    # Every update is reported. Only the clean trial's history is checked for it: the
+    # failed trial raises right after its first report, and Ray may drop a result still in
+    # flight when its trial fails (its checkpoint is kept, which the resume below shows).
+    assert 2048 in clean.metrics_dataframe["time/total_timesteps"].tolist()
     assert clean.metrics["resumed"] is False
     assert failed.metrics["resumed"] is True
     # The restarted trial resumed from the checkpoint of its first update and ended with

@@ -56,6 +56,10 @@ pub struct Randomization {
     pub yaw_time_constant_s: Option<(f64, f64)>,
     /// Obstacle speeds scaled by a factor drawn uniformly from [lo, hi].
     pub obstacle_speed_scale: Option<(f64, f64)>,
+    /// Command latency (s) drawn uniformly from [lo, hi] per episode, overriding the
+    /// scenario's `vehicle.command_latency_s`: a real link delivers each command tens of
+    /// milliseconds after it is issued.
+    pub command_latency_s: Option<(f64, f64)>,
     /// Curriculum beyond the paper: an extra static cylinder on the straight line to the
     /// episode's target, in a fraction of the episodes (off by default).
     pub blocker: Option<Blocker>,
@@ -118,6 +122,7 @@ impl Randomization {
         for (name, r, lo, hi) in [
             ("randomization.yaw_time_constant_s", self.yaw_time_constant_s, 1e-3, 2.0),
             ("randomization.obstacle_speed_scale", self.obstacle_speed_scale, 0.0, 10.0),
+            ("randomization.command_latency_s", self.command_latency_s, 0.0, 1.0),
         ] {
             if let Some((a, b)) = r {
                 check_range(name, a, lo, hi)?;

@@ -162,6 +162,9 @@ pub fn randomize(s: &mut Scenario, target: usize, r: &Randomization, rng: &mut C
             }
         }
     }
+    if let Some((lo, hi)) = r.command_latency_s {
+        s.vehicle.command_latency_s = if hi > lo { rng.random_range(lo..=hi) } else { lo };
+    }
     if let Some(b) = &r.blocker {
         // Draws happen whether or not the blocker is placed, so one episode's choice does
         // not shift the others' randomness.

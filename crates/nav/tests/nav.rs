@@ -928,3 +928,32 @@ fn the_sensing_teacher_is_mpc_behind_the_shield_and_the_fence() {
     assert!(want.len() > 20, "{} steps", want.len());
     assert_eq!(got, want);
 }
+
+#[test]
+fn command_latency_is_drawn_per_episode_within_its_range() {
+    use rand::SeedableRng;
+    use trinav_nav::env::{randomize, sample_world};
+    use trinav_nav::Randomization;
+    let world = trinav_nav::WorldDistribution::Lab;
+    let r = Randomization { command_latency_s: Some((0.02, 0.1)), ..Default::default() };
+    let mut drawn = Vec::new();
+    for seed in 0..40u64 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let (mut s, target) = sample_world(&world, &mut rng);
+        assert_eq!(s.vehicle.command_latency_s, 0.0, "the lab rooms have no latency of their own");
+        randomize(&mut s, target, &r, &mut rng);
+        let l = s.vehicle.command_latency_s;
+        assert!((0.02..=0.1).contains(&l), "latency {l}");
+        trinav_sim::Sim::new(&s, target, &Default::default()).unwrap();
+        drawn.push(l);
+    }
+    // Spread over the range, not one value.
+    let (lo, hi) = drawn.iter().fold((1.0f64, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+    assert!(lo < 0.04 && hi > 0.08, "drawn from [{lo}, {hi}]");
+    let mut cfg = NavEnvConfig::default();
+    cfg.randomization.command_latency_s = Some((0.1, 0.05));
+    let e = NavEnv::new(cfg.clone()).err().unwrap();
+    assert_eq!(e.field, "randomization.command_latency_s");
+    cfg.randomization.command_latency_s = Some((0.0, 1.5));
+    assert!(NavEnv::new(cfg).err().unwrap().to_string().contains("[0, 1]"));
+}
