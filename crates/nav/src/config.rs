@@ -63,6 +63,9 @@ pub struct Randomization {
     /// Curriculum beyond the paper: an extra static cylinder on the straight line to the
     /// episode's target, in a fraction of the episodes (off by default).
     pub blocker: Option<Blocker>,
+    /// Curriculum beyond the paper: a wall along the start heading, close beside the
+    /// vehicle, in a fraction of the episodes (off by default).
+    pub side_wall: Option<SideWall>,
 }
 
 /// An extra static cylinder placed on the straight line from the start to the episode's
@@ -104,6 +107,47 @@ impl Blocker {
     }
 }
 
+/// A wall parallel to the start heading on a random side, its surface a short distance
+/// from the vehicle, so that a close side reading (rare where starts keep clear of
+/// everything, and one of the reaction checks) is part of training.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SideWall {
+    /// Probability per episode (in [0, 1], default 0.3).
+    pub prob: f64,
+    /// Distance from the start to the wall's surface (m), drawn uniformly from [lo, hi]
+    /// (in [0.08, 2], lo <= hi; default [0.1, 0.3]; the vehicle's disc is 0.07 m).
+    pub lateral_m: (f64, f64),
+    /// Length ahead of the start (m), drawn uniformly from [lo, hi] (in (0, 10], lo <= hi;
+    /// default [0.6, 1.5]).
+    pub length_m: (f64, f64),
+    /// How far the wall reaches behind the start (m, in [0, 2], default 0.2), so the
+    /// first reading already sees it.
+    pub behind_m: f64,
+    /// Thickness (m, in (0, 0.5], default 0.1, the lab room's walls).
+    pub thickness_m: f64,
+}
+
+impl Default for SideWall {
+    fn default() -> Self {
+        Self { prob: 0.3, lateral_m: (0.1, 0.3), length_m: (0.6, 1.5), behind_m: 0.2, thickness_m: 0.1 }
+    }
+}
+
+impl SideWall {
+    /// Validates ranges; errors name the field.
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        check_range("randomization.side_wall.prob", self.prob, 0.0, 1.0)?;
+        check_range("randomization.side_wall.lateral_m", self.lateral_m.0, 0.08, 2.0)?;
+        check_range("randomization.side_wall.lateral_m", self.lateral_m.1, self.lateral_m.0, 2.0)?;
+        check_positive_at_most("randomization.side_wall.length_m", self.length_m.0, 10.0)?;
+        check_range("randomization.side_wall.length_m", self.length_m.1, self.length_m.0, 10.0)?;
+        check_range("randomization.side_wall.behind_m", self.behind_m, 0.0, 2.0)?;
+        check_positive_at_most("randomization.side_wall.thickness_m", self.thickness_m, 0.5)?;
+        Ok(())
+    }
+}
+
 impl Randomization {
     /// Validates ranges.
     pub fn validate(&self) -> Result<(), ConfigError> {
@@ -131,6 +175,9 @@ impl Randomization {
         }
         if let Some(b) = &self.blocker {
             b.validate()?;
+        }
+        if let Some(w) = &self.side_wall {
+            w.validate()?;
         }
         Ok(())
     }

@@ -7,7 +7,7 @@ use crate::reward::{reward, StepEnd};
 use crate::teacher::Teacher;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use trinav_core::{ConfigError, Vec2};
+use trinav_core::{geometry::point_segment_distance, ConfigError, Vec2};
 use trinav_ppo::{Env, Step};
 use trinav_sim::{Motion, ObstacleSpec, Scenario, Sim, SimOptions, Termination};
 
@@ -190,6 +190,27 @@ pub fn randomize(s: &mut Scenario, target: usize, r: &Randomization, rng: &mut C
                 s.targets.iter().all(|t| (c - Vec2::new(t.x, t.y)).norm() > b.radius + t.radius + 0.1);
             if clear_start && clear_targets {
                 s.obstacles.push(ObstacleSpec::cylinder(c.x, c.y, b.radius));
+            }
+        }
+    }
+    if let Some(w) = &r.side_wall {
+        // As for the blocker: every draw happens whether or not the wall is placed.
+        let place = rng.random::<f64>() < w.prob;
+        let left = rng.random::<bool>();
+        let lateral = w.lateral_m.0 + (w.lateral_m.1 - w.lateral_m.0) * rng.random::<f64>();
+        let length = w.length_m.0 + (w.length_m.1 - w.length_m.0) * rng.random::<f64>();
+        if place {
+            let start = Vec2::new(s.start.x, s.start.y);
+            let ahead = Vec2::new(s.start.yaw.cos(), s.start.yaw.sin());
+            let side = Vec2::new(-ahead.y, ahead.x) * if left { 1.0 } else { -1.0 };
+            let centre = start + side * (lateral + 0.5 * w.thickness_m);
+            let (a, b) = (centre - ahead * w.behind_m, centre + ahead * length);
+            // Never over a target: the capture disc and a margin stay clear of it.
+            let clear_targets = s.targets.iter().all(|t| {
+                point_segment_distance(Vec2::new(t.x, t.y), a, b) > 0.5 * w.thickness_m + t.radius + 0.1
+            });
+            if clear_targets {
+                s.obstacles.push(ObstacleSpec::wall(a, b, w.thickness_m));
             }
         }
     }

@@ -15,7 +15,7 @@ pub mod state;
 pub mod teacher;
 pub mod train;
 
-pub use config::{Blocker, DensityCurriculum, NavEnvConfig, Randomization, WorldDistribution};
+pub use config::{Blocker, DensityCurriculum, NavEnvConfig, Randomization, SideWall, WorldDistribution};
 pub use env::NavEnv;
 pub use learned::{LearnedError, LearnedPlanner};
 pub use meta::{EnvMeta, MetaError};

@@ -957,3 +957,53 @@ fn command_latency_is_drawn_per_episode_within_its_range() {
     cfg.randomization.command_latency_s = Some((0.0, 1.5));
     assert!(NavEnv::new(cfg).err().unwrap().to_string().contains("[0, 1]"));
 }
+
+#[test]
+fn side_wall_curriculum_puts_a_wall_beside_the_start() {
+    use rand::SeedableRng;
+    use trinav_nav::env::{randomize, sample_world};
+    use trinav_nav::{Randomization, SideWall};
+    use trinav_sim::ObstacleSpec;
+    let world = trinav_nav::WorldDistribution::Lab;
+    let on =
+        Randomization { side_wall: Some(SideWall { prob: 1.0, ..Default::default() }), ..Default::default() };
+    let (mut placed, mut left) = (0, 0);
+    for seed in 0..60u64 {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let (base, target) = sample_world(&world, &mut rng);
+        let mut s = base.clone();
+        randomize(&mut s, target, &on, &mut rng);
+        if s.obstacles.len() == base.obstacles.len() {
+            continue;
+        }
+        placed += 1;
+        let ObstacleSpec::Wall { x1, y1, x2, y2, thickness } = *s.obstacles.last().unwrap() else {
+            panic!("the side wall is a wall")
+        };
+        assert_eq!(thickness, 0.1);
+        // Parallel to the start heading, its surface 0.1-0.3 m to one side.
+        let (hx, hy) = (s.start.yaw.cos(), s.start.yaw.sin());
+        let (dx, dy) = (x2 - x1, y2 - y1);
+        let len = dx.hypot(dy);
+        assert!((dx * hy - dy * hx).abs() / len < 1e-9, "not parallel");
+        assert!(len >= 0.6 + 0.2 - 1e-9 && len <= 1.5 + 0.2 + 1e-9, "length {len}");
+        let lateral = -(x1 - s.start.x) * hy + (y1 - s.start.y) * hx;
+        let surface = lateral.abs() - 0.05;
+        assert!((0.1 - 1e-9..=0.3 + 1e-9).contains(&surface), "surface at {surface}");
+        if lateral > 0.0 {
+            left += 1;
+        }
+        trinav_sim::Sim::new(&s, target, &Default::default()).unwrap();
+    }
+    // Refused only where it would pass over the target (lab targets are 1-1.6 m ahead).
+    assert!(placed >= 40, "placed in {placed} of 60");
+    assert!(left > 10 && left < placed - 10, "left in {left} of {placed}");
+    let mut cfg = NavEnvConfig::default();
+    cfg.randomization.side_wall = Some(SideWall { lateral_m: (0.05, 0.2), ..Default::default() });
+    assert_eq!(NavEnv::new(cfg.clone()).err().unwrap().field, "randomization.side_wall.lateral_m");
+    cfg.randomization.side_wall = Some(SideWall { length_m: (0.0, 1.0), ..Default::default() });
+    assert_eq!(NavEnv::new(cfg).err().unwrap().field, "randomization.side_wall.length_m");
+    let toml = "[randomization]\nside_wall = { prob = 0.5 }\n";
+    let cfg: NavEnvConfig = toml::from_str(toml).unwrap();
+    assert_eq!(cfg.randomization.side_wall.unwrap().lateral_m, (0.1, 0.3));
+}
