@@ -131,4 +131,22 @@ mod tests {
         assert_eq!(lab.vehicle.speed, room.vehicle.speed);
         assert_eq!(lab.obstacles, room.obstacles, "the files' walls are the room's");
     }
+
+    #[test]
+    fn the_pendulum_phase_files_are_the_pendulum_scenario_at_eighths_of_its_swing() {
+        let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+        let base = Scenario::load(&dir.join("lab/pendulum.toml")).unwrap();
+        for i in 0..8 {
+            let mut sc = Scenario::load(&dir.join(format!("lab-pendulum-phases/phase{i}.toml"))).unwrap();
+            assert_eq!(sc.name, format!("lab-pendulum-phase{i}"));
+            let pendulum = sc.obstacles.iter_mut().find(|o| o.is_dynamic()).unwrap();
+            let ObstacleSpec::Cylinder { motion: Some(Motion::Pendulum { phase, .. }), .. } = pendulum else {
+                panic!("phase{i}: the moving obstacle is the pendulum")
+            };
+            assert_eq!(*phase, i as f64 / 8.0);
+            *phase = 0.0;
+            sc.name = base.name.clone();
+            assert_eq!(sc, base, "phase{i} differs from lab/pendulum.toml in more than the phase");
+        }
+    }
 }
