@@ -986,7 +986,7 @@ fn side_wall_curriculum_puts_a_wall_beside_the_start() {
         let (dx, dy) = (x2 - x1, y2 - y1);
         let len = dx.hypot(dy);
         assert!((dx * hy - dy * hx).abs() / len < 1e-9, "not parallel");
-        assert!(len >= 0.6 + 0.2 - 1e-9 && len <= 1.5 + 0.2 + 1e-9, "length {len}");
+        assert!((0.8 - 1e-9..=1.7 + 1e-9).contains(&len), "length {len} (0.6-1.5 ahead, 0.2 behind)");
         let lateral = -(x1 - s.start.x) * hy + (y1 - s.start.y) * hx;
         let surface = lateral.abs() - 0.05;
         assert!((0.1 - 1e-9..=0.3 + 1e-9).contains(&surface), "surface at {surface}");
