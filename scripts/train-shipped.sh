@@ -116,7 +116,7 @@ train "$p" "${lab_seeds[@]}"
 wait
 mkdir -p "$out/lab-validation-rooms"
 for s in $(seq 1000 1047); do
-  "$bin" scenario --lab --seed "$s" --out "$out/lab-validation-rooms/room-$s.toml" 2> /dev/null
+  "$bin" scenario --lab --seed "$s" --out "$out/lab-validation-rooms/room-$s.toml" > /dev/null
 done
 methods=""
 for s in "${lab_seeds[@]}"; do methods+="${methods:+,}policy:$out/$p-s$s/checkpoints/best"; done

@@ -22,7 +22,7 @@
 use crate::runner::PlannerFactory;
 use anyhow::Context;
 use trinav_core::Vec2;
-use trinav_sim::{lab_room, run_episode, ObstacleSpec, Scenario, Sim, SimOptions, StartPose, Target};
+use trinav_sim::{lab_room, run_episode, ObstacleSpec, Scenario, Sim, SimOptions, Target};
 
 /// The kind of world the checks are flown in.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -97,8 +97,8 @@ impl Check {
     /// The check's situation inside the lab room: start at (0.3, 0) facing +x along the
     /// room, the target at its far end unless the situation needs it elsewhere.
     fn lab_world(self) -> Scenario {
+        // The room's own start: (0.3, 0) facing +x.
         let mut sc = lab_room(&format!("reaction-{}-lab", self.name()));
-        sc.start = StartPose { x: 0.3, y: 0.0, yaw: 0.0 };
         let target = |x: f64, y: f64| Target { x, y, radius: 0.15 };
         sc.targets = vec![target(1.65, 0.0)];
         let wall =

@@ -147,11 +147,11 @@ pub fn randomize(s: &mut Scenario, target: usize, r: &Randomization, rng: &mut C
     if let Some(v) = r.pose_noise_yaw_std {
         s.sensors.pose_noise_yaw_std = v;
     }
-    if let Some((lo, hi)) = r.yaw_time_constant_s {
-        s.vehicle.kinematic.yaw_time_constant_s = if hi > lo { rng.random_range(lo..=hi) } else { lo };
+    if let Some(range) = r.yaw_time_constant_s {
+        s.vehicle.kinematic.yaw_time_constant_s = uniform(range, rng);
     }
-    if let Some((lo, hi)) = r.obstacle_speed_scale {
-        let k: f64 = if hi > lo { rng.random_range(lo..=hi) } else { lo };
+    if let Some(range) = r.obstacle_speed_scale {
+        let k = uniform(range, rng);
         for o in s.obstacles.iter_mut() {
             if let ObstacleSpec::Cylinder { motion: Some(m), .. } = o {
                 match m {
@@ -162,8 +162,8 @@ pub fn randomize(s: &mut Scenario, target: usize, r: &Randomization, rng: &mut C
             }
         }
     }
-    if let Some((lo, hi)) = r.command_latency_s {
-        s.vehicle.command_latency_s = if hi > lo { rng.random_range(lo..=hi) } else { lo };
+    if let Some(range) = r.command_latency_s {
+        s.vehicle.command_latency_s = uniform(range, rng);
     }
     if let Some(b) = &r.blocker {
         // Draws happen whether or not the blocker is placed, so one episode's choice does
@@ -213,6 +213,15 @@ pub fn randomize(s: &mut Scenario, target: usize, r: &Randomization, rng: &mut C
                 s.obstacles.push(ObstacleSpec::wall(a, b, w.thickness_m));
             }
         }
+    }
+}
+
+/// A draw from `[lo, hi]`; an empty range is its value and takes no draw.
+fn uniform((lo, hi): (f64, f64), rng: &mut ChaCha8Rng) -> f64 {
+    if hi > lo {
+        rng.random_range(lo..=hi)
+    } else {
+        lo
     }
 }
 
