@@ -8,7 +8,7 @@
 # to 0 at half the run; `handover` = likelihood term handing the actor over from pure
 # imitation to pure PPO over the first half), STEPS steps (1M by default), checkpoints every tenth of them, then flies the best
 # checkpoint (training-time evaluation), the first checkpoint at or after half the budget (imitation just ended)
-# and the last one on the paper suite's validation layouts (1000-1047 x 4 targets, the six
+# and the last one on the paper-v1 suite's validation layouts (1000-1047 x 4 targets, the six
 # congested cells; disjoint from the test layouts 0-95 and from the training layouts,
 # offset by 2^32), beside the shipped policy (the S-shape presets, paper-enhanced and
 # paper-nomap-sshape, fly with S-shape). Prints each candidate's mean validation success.
@@ -18,9 +18,9 @@
 # usage: scripts/exp-imitation.sh OUT_DIR "SEEDS" VARIANT... (e.g. runs/exp-imitation "1 2 3 4"
 #        paper-standard:oracle:imitate paper-nomap:seen:handover). TRINAV (default target/release/trinav)
 #        names the binary; JOBS (default 2) the trainings run side by side; STEPS (default
-#        1000000) the budget; SUITES (default "paper") the suites and families whose
+#        1000000) the budget; SUITES (default "paper-v1") the suites and families whose
 #        validation layouts are flown, each into its own folder (validation-V, or
-#        validation-V-SUITE for a suite other than paper); CANDIDATES (default "best mid
+#        validation-V-SUITE for a suite other than paper-v1); CANDIDATES (default "best mid
 #        last") the checkpoints flown. TEACHER may carry a suffix naming
 #        another world distribution: oracle-mix reads PRESET-teacher-oracle-mix.toml.
 set -euo pipefail
@@ -30,7 +30,7 @@ shift 2
 bin=${TRINAV:-target/release/trinav}
 jobs=${JOBS:-2}
 steps=${STEPS:-1000000}
-read -r -a suites <<< "${SUITES:-paper}"
+read -r -a suites <<< "${SUITES:-paper-v1}"
 read -r -a candidates <<< "${CANDIDATES:-best mid last}"
 mkdir -p "$out"
 for v in "$@"; do
@@ -66,7 +66,7 @@ for v in "$@"; do
   done
   for suite in "${suites[@]}"; do
     val="$out/validation-$p-$k-$c"
-    [ "$suite" = paper ] || val="$val-$suite"
+    [ "$suite" = paper-v1 ] || val="$val-$suite"
     "$bin" eval --suite "$suite" --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
       --methods "$methods" --out "$val" --restart --quiet > /dev/null
     echo "$p, teacher $k, $c: mean validation success on $suite"

@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # Experiment: the shield (`NAME+shield`, docs/planners.md) around the shipped `ppo-trinav`.
 # 1. Validation sweep: each shield setting below (written to OUT/sweep/NAME.toml) flown
-#    behind `ppo-trinav` on the validation layouts (1000-1047 x 4 targets) of the paper
+#    behind `ppo-trinav` on the validation layouts (1000-1047 x 4 targets) of the paper-v1
 #    suite and the four families, the six congested cells each (1,152 episodes per suite),
 #    beside `ppo-trinav` alone; prints mean success per suite and over the five.
 # 2. Test: the default shield behind `ppo-trinav` and behind the blind goal planner, and
-#    `ppo-trinav+shield+fence`, on the paper suite's test layouts (96 x 4 targets per cell)
+#    `ppo-trinav+shield+fence`, on the paper-v1 suite's test layouts (96 x 4 targets per cell)
 #    and the families' (24 x 4, with `mixed`), the tables of docs/training.md ("A safety
 #    filter around the policy").
 #
@@ -13,7 +13,7 @@
 set -euo pipefail
 out=$1
 bin=${TRINAV:-target/release/trinav}
-suites=(paper forest walls arena traffic)
+suites=(paper-v1 forest walls arena traffic)
 mkdir -p "$out/sweep"
 # name: memory duration_s, clearance_m, lookahead_s, memory max_points
 settings=(
@@ -42,7 +42,7 @@ for suite in "${suites[@]}"; do
     "$out/validation-$suite/summary.csv"
 done | awk '{ v[$1] = v[$1] sprintf(" %5.1f", 100 * $3); t[$1] += 100 * $3 } END { for (m in v) printf "%s%s  mean %.2f\n", m, v[m], t[m] / 5 }' |
   sort -k8,8nr
-"$bin" eval --suite paper --sizes 5,20 --levels low,moderate,high --layouts 96 \
+"$bin" eval --suite paper-v1 --sizes 5,20 --levels low,moderate,high --layouts 96 \
   --methods ppo-trinav+shield,goal+shield,ppo-trinav+shield+fence --out "$out/test-paper" --restart --quiet > /dev/null
 for f in forest walls arena traffic mixed; do
   "$bin" eval --suite "$f" --sizes 5,20 --levels low,moderate,high --layouts 24 \

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Experiment: does training on the calibrated paper suite instead of the dense one help
-# the paper's actors on the paper suite? Trains paper-standard and paper-nomap with their
+# Experiment: does training on the calibrated paper suite (its first fit, paper-v1) instead
+# of the dense one help the paper's actors on that suite? Trains paper-standard and paper-nomap with their
 # worlds drawn from the paper suite (configs/exp/*-on-paper-suite.toml; nothing else
 # differs from the presets), seeds 1-4, 1M steps each, and evaluates them beside the
 # shipped (dense-trained) policies on the paper suite's validation layouts (1000-1047 x 4
@@ -28,7 +28,7 @@ for p in paper-standard paper-nomap; do
   shipped=ppo-${p#paper-}
   methods=$shipped
   for s in "${seeds[@]}"; do methods+=",policy:$out/$p-s$s/checkpoints/best"; done
-  "$bin" eval --suite paper --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
+  "$bin" eval --suite paper-v1 --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
     --methods "$methods" --out "$out/validation-$p" --quiet > /dev/null
   echo "$p: mean validation success on the paper suite (shipped: $shipped, trained on dense)"
   awk -F, 'NR > 1 { s[$1] += $6; n[$1]++ } END { for (m in s) printf "%.4f %s\n", s[m] / n[m], m }' \

@@ -126,7 +126,7 @@ awk -F, 'NR > 1 { g[$1] += $5 } END { for (m in g) print g[m], m }' "$out/valida
   | sort -k1,1nr -k2,2 | tee "$out/validation-$p/ranking.txt"
 echo "$p: best on the held-out rooms: $(head -1 "$out/validation-$p/ranking.txt")"
 install "$p" "$(head -1 "$out/validation-$p/ranking.txt")"
-# The presets trained over the paper and dense suites and the world families
+# The presets trained over the paper-v1 and dense suites and the world families
 # (docs/training.md, "Imitating the oracle" and after): paper-standard-dagger and
 # paper-enhanced-dagger (the paper's map actor and state with the imitation term and the
 # hold anchors; the two train identically, a given seed gives the same weights, and the
@@ -135,7 +135,7 @@ install "$p" "$(head -1 "$out/validation-$p/ranking.txt")"
 # the imitation term). Seeds 1-4; the last
 # checkpoint of each seed first flies the four reaction checks (its actor alone); those
 # passing the most of them fly the validation layouts (1000-1047 x 4 targets, six
-# congested cells) of the calibrated paper suite and of the forest, walls, arena and
+# congested cells) of the calibrated suite's first fit (paper-v1) and of the forest, walls, arena and
 # traffic families, each with its S-shape wrapper where it has one, and the seed with the
 # highest mean success over the five (each weighing the same) ships.
 over_families=(paper-standard-dagger paper-enhanced-dagger paper-nomap-mix paper-nomap-sshape-mix trinav)
@@ -149,7 +149,7 @@ for p in "${over_families[@]}"; do
   passers=$(reaction_gate "$actors")
   echo "$p: passing the most reaction checks: $passers"
   methods=$(echo "$passers" | tr ',' '\n' | sed "s/\$/$suffix/" | paste -sd, -)
-  best=$(best_over_suites "paper forest walls arena traffic" "$methods" "$out/validation-$p")
+  best=$(best_over_suites "paper-v1 forest walls arena traffic" "$methods" "$out/validation-$p")
   echo "$p: best on validation: $best"
   install "$p" "$best"
 done

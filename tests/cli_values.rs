@@ -24,7 +24,11 @@ fn a_bad_value_is_refused_naming_the_option_and_the_allowed_values() {
     refused(&["eval", "--sizes", "7"], "--sizes", "5, 20");
     refused(&["eval", "--noise", "maybe"], "--noise", "on, off");
     refused(&["eval", "--dynamics", "hover"], "--dynamics", "kinematic, quadrotor");
-    refused(&["eval", "--suite", "forrest"], "--suite", "paper, dense, forest, walls, arena, traffic, mixed");
+    refused(
+        &["eval", "--suite", "forrest"],
+        "--suite",
+        "paper, paper-v1, dense, forest, walls, arena, traffic, mixed",
+    );
     refused(&["simulate", "--noise", "of"], "--noise", "on, off");
     refused(&["scenario", "--level", "hi"], "--level", "none, low, moderate, high");
     refused(&["scenario", "--size", "10"], "--size", "5, 20");
@@ -32,7 +36,7 @@ fn a_bad_value_is_refused_naming_the_option_and_the_allowed_values() {
     refused(
         &["reproduce", "--suite", "papers"],
         "--suite",
-        "paper, dense, forest, walls, arena, traffic, mixed",
+        "paper, paper-v1, dense, forest, walls, arena, traffic, mixed",
     );
     let o = run(&["train", "--preset", "paper-standrad"]);
     let err = String::from_utf8_lossy(&o.stderr);

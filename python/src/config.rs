@@ -12,9 +12,9 @@ use trinav_ppo::PpoConfig;
 use trinav_sim::{Level, Suite, SuiteSize};
 
 /// Suite generators by name (`trinav_sim::Suite::ALL`): `paper`, fitted to the paper's path
-/// lengths and clearances, `dense`, the rules before that fit, and the world families
-/// (docs/families.md).
-pub const SUITES: [&str; 7] = ["paper", "dense", "forest", "walls", "arena", "traffic", "mixed"];
+/// lengths and clearances, `paper-v1`, its first fit, `dense`, the rules before any fit,
+/// and the world families (docs/families.md).
+pub const SUITES: [&str; 8] = ["paper", "paper-v1", "dense", "forest", "walls", "arena", "traffic", "mixed"];
 
 /// A suite by name; other names are refused with the known ones.
 pub fn check_suite(suite: &str) -> PyResult<Suite> {

@@ -64,7 +64,7 @@ def test_callback_errors_propagate_and_resume_checks_the_environment(tmp_path):
 
 def test_the_suite_decides_the_training_worlds():
     # A preset's suite worlds follow the suite given; `dense` is the CLI preset's own.
-    assert trinav.SUITES == ("paper", "dense", "forest", "walls", "arena", "traffic", "mixed")
+    assert trinav.SUITES == ("paper", "paper-v1", "dense", "forest", "walls", "arena", "traffic", "mixed")
     assert trinav.preset_config("paper-nomap")["env"]["world"]["suite"] == "paper"
     assert trinav.preset_config("paper-nomap", suite="dense")["env"]["world"]["suite"] == "dense"
     a = trinav.train("paper-nomap", seed=1, steps=2048, eval_freq=0, suite="paper")

@@ -26,8 +26,9 @@ pub struct Args {
         default_value = "ppo-nomap,ppo-nomap-sshape,ppo-standard,ppo-enhanced,mpc,dwa,apf,oracle"
     )]
     pub methods: Vec<String>,
-    /// Suite: paper (fitted to the paper's path lengths and clearances), dense (obstacles
-    /// over the whole ring, targets all around it), or a world family: forest, walls,
+    /// Suite: paper (fitted to the paper's path lengths and clearances), paper-v1 (its
+    /// first fit, one field for every level), dense (obstacles over the whole ring,
+    /// targets all around it), or a world family: forest, walls,
     /// arena, traffic, mixed (docs/families.md).
     #[arg(long, default_value = "paper", conflicts_with = "scenarios")]
     pub suite: Suite,
@@ -282,7 +283,10 @@ mod tests {
         use clap::Parser;
         let e = Cli::try_parse_from(["eval", "--suite", "forrest"]).err().unwrap().to_string();
         assert!(e.contains("invalid value 'forrest' for '--suite <SUITE>'"), "{e}");
-        assert!(e.contains("[possible values: paper, dense, forest, walls, arena, traffic, mixed]"), "{e}");
+        assert!(
+            e.contains("[possible values: paper, paper-v1, dense, forest, walls, arena, traffic, mixed]"),
+            "{e}"
+        );
         let out = tmp("family");
         eval(&out, &["--methods", "goal", "--suite", "walls"]).unwrap();
         let path = out.join(manifest::MANIFEST_FILE);

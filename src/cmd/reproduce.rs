@@ -33,7 +33,8 @@ pub struct Args {
     #[arg(long)]
     pub train_steps: Option<u64>,
     /// Suite of every stage: paper (fitted to the paper's path lengths and clearances),
-    /// dense (obstacles over the whole ring), or a world family (docs/families.md).
+    /// paper-v1 (its first fit), dense (obstacles over the whole ring), or a world family
+    /// (docs/families.md).
     #[arg(long, default_value = "paper")]
     pub suite: trinav_sim::Suite,
     /// Skip the second environment table on the dense suite.

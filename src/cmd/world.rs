@@ -11,8 +11,9 @@ pub struct WorldArgs {
     /// Scenario TOML file (validated; errors name the field).
     #[arg(long, visible_alias = "from", conflicts_with_all = ["suite", "training", "lab"])]
     pub scenario: Option<PathBuf>,
-    /// Use a generated suite cell: paper (fitted to the paper's tables), dense (obstacles
-    /// over the whole ring), or a world family (docs/families.md).
+    /// Use a generated suite cell: paper (fitted to the paper's tables), paper-v1 (its
+    /// first fit), dense (obstacles over the whole ring), or a world family
+    /// (docs/families.md).
     #[arg(long, conflicts_with_all = ["training", "lab"])]
     pub suite: Option<Suite>,
     /// Use the paper's training world (20 x 20 m, 16 static cylinders).

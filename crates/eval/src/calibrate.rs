@@ -33,6 +33,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::Path;
 use trinav_sim::suite::cell_with_rules;
+use trinav_sim::suite_rules::ByLevel;
 use trinav_sim::{DynamicsKind, Level, Suite, SuiteRules, SuiteSize};
 
 /// Relative tolerance of the clearance means of the congested cells.
@@ -52,6 +53,10 @@ fn default_targets() -> usize {
 fn suite_size_m<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<SuiteSize, D::Error> {
     let m = u32::deserialize(d)?;
     SuiteSize::try_from(m).map_err(|e| serde::de::Error::custom(format!("size: {e}")))
+}
+
+fn default_levels() -> Vec<Level> {
+    Level::ALL.to_vec()
 }
 
 fn default_methods() -> Vec<String> {
@@ -78,6 +83,10 @@ pub struct Space {
     /// Methods flown; the first is scored (default mpc, ppo-nomap).
     #[serde(default = "default_methods")]
     pub methods: Vec<String>,
+    /// Levels flown and scored (default all four). One level alone fits a rule that
+    /// only it depends on, such as its field extent, at a quarter of the cost.
+    #[serde(default = "default_levels")]
+    pub levels: Vec<Level>,
     /// `SuiteRules` field -> values to try.
     pub values: BTreeMap<String, Vec<toml::Value>>,
 }
@@ -108,6 +117,10 @@ impl Space {
             self.targets
         );
         anyhow::ensure!(!self.methods.is_empty(), "methods: at least one method is required");
+        anyhow::ensure!(!self.levels.is_empty(), "levels: at least one level is required");
+        for (i, l) in self.levels.iter().enumerate() {
+            anyhow::ensure!(!self.levels[..i].contains(l), "levels: `{l}` is listed twice");
+        }
         Ok(())
     }
 
@@ -126,11 +139,17 @@ impl Space {
         })?;
         let base = serde_json::to_value(rules)?;
         let Value::Object(base) = base else { anyhow::bail!("suite rules are not a table") };
+        // Every field, the optional ones included (they are left out of `base` when unset).
+        let every =
+            SuiteRules { field_frac_by_level: Some(ByLevel { low: 1.0, moderate: 1.0, high: 1.0 }), ..rules };
+        let Value::Object(every) = serde_json::to_value(every)? else {
+            anyhow::bail!("suite rules are not a table")
+        };
         for k in self.values.keys() {
             anyhow::ensure!(
-                base.contains_key(k) && k != "side_m",
+                every.contains_key(k) && k != "side_m",
                 "values.{k}: not a suite rule that can be fitted; expected one of {}",
-                base.keys().filter(|k| *k != "side_m").cloned().collect::<Vec<_>>().join(", ")
+                every.keys().filter(|k| *k != "side_m").cloned().collect::<Vec<_>>().join(", ")
             );
         }
         let fields: Vec<(&String, &Vec<toml::Value>)> = self.values.iter().collect();
@@ -158,6 +177,12 @@ impl Space {
 fn compact(v: &toml::Value) -> String {
     match v {
         toml::Value::Array(a) => format!("[{}]", a.iter().map(compact).collect::<Vec<_>>().join(" ")),
+        toml::Value::Table(t) => {
+            format!(
+                "{{{}}}",
+                t.iter().map(|(k, v)| format!("{k}={}", compact(v))).collect::<Vec<_>>().join(" ")
+            )
+        }
         v => v.to_string(),
     }
 }
@@ -179,7 +204,7 @@ pub struct CellStats {
     pub clearance: Option<(f64, f64)>,
 }
 
-/// Flies every method of `space` on the four cells of `rules` (noise on, kinematic model),
+/// Flies every method of `space` on the cells of `rules` at its levels (noise on, kinematic model),
 /// summarised as `trinav eval` does; `Ok(Err(reason))` when the rules cannot place every
 /// obstacle of a level on some layout.
 pub fn evaluate(
@@ -190,7 +215,7 @@ pub fn evaluate(
     let size = space.size;
     // Each layout once: the feasibility check and every (method, target) episode share it.
     let mut worlds = Vec::new();
-    for level in Level::ALL {
+    for &level in &space.levels {
         let (ns, nd) = level.counts(size);
         for seed in space.first_layout..space.first_layout + space.layouts {
             let sc = cell_with_rules(Suite::Paper, rules, size, level, seed);
@@ -321,12 +346,13 @@ struct StoredCandidate {
 /// when both agree.
 fn setup(space: &Space) -> String {
     format!(
-        "size {}, layouts {}+{}, targets {}, methods {}, trinav {}",
+        "size {}, layouts {}+{}, targets {}, methods {}, levels {}, trinav {}",
         space.size,
         space.first_layout,
         space.layouts,
         space.targets,
         space.methods.join(" "),
+        space.levels.iter().map(|l| l.to_string()).collect::<Vec<_>>().join(" "),
         crate::manifest::binary_version()
     )
 }
@@ -426,13 +452,14 @@ pub fn report(space: &Space, s: &Search) -> String {
     let n = space.layouts as usize * space.targets;
     let _ = writeln!(
         r,
-        "### {0} x {0} m: {1} candidates, base `{2}`, layouts {3}-{4} x {5} targets ({n} episodes per cell and method)\n",
+        "### {0} x {0} m: {1} candidates, base `{2}`, levels {6}, layouts {3}-{4} x {5} targets ({n} episodes per cell and method)\n",
         space.size,
         s.ranked.len(),
         space.base,
         space.first_layout,
         space.first_layout + space.layouts - 1,
-        space.targets
+        space.targets,
+        space.levels.iter().map(|l| l.to_string()).collect::<Vec<_>>().join(", ")
     );
     let _ = writeln!(r, "| rank | candidate | score ({}) | within tolerance |", space.methods[0]);
     let _ = writeln!(r, "|---|---|---|---|");

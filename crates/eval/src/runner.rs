@@ -23,7 +23,7 @@ use trinav_sim::{run_episode, DynamicsKind, Level, Scenario, Sim, SimOptions, Su
 pub enum World {
     /// A suite cell and a layout seed of its generator.
     Suite {
-        /// Which suite's rules (`paper` or `dense`).
+        /// Which suite's rules (`paper`, `paper-v1`, `dense` or a family).
         suite: Suite,
         /// World size.
         size: SuiteSize,
@@ -139,25 +139,26 @@ impl Instance {
     /// Sort key: suite instances first (suite, size, level, layout, target), then files.
     fn order_key(&self) -> (u8, u32, usize, u64, &str, u32, usize) {
         match &self.world {
-            World::Suite { suite, size, level, layout_seed } => (
-                suite_code(*suite) as u8,
-                size.metres(),
-                level_rank(*level),
-                *layout_seed,
-                "",
-                0,
-                self.target,
-            ),
+            World::Suite { suite, size, level, layout_seed } => {
+                (suite_rank(*suite), size.metres(), level_rank(*level), *layout_seed, "", 0, self.target)
+            }
             World::File { scenario, repeat } => (u8::MAX, 0, 0, 0, scenario.as_str(), *repeat, self.target),
         }
     }
 }
 
-/// Stable code of a suite in seeds and sort keys (never reuse one: it decides seeds).
+/// Where a suite's rows sort: by [`suite_code`], `paper-v1` after `paper`.
+fn suite_rank(s: Suite) -> u8 {
+    2 * suite_code(s) as u8 + u8::from(s == Suite::PaperV1)
+}
+
+/// Stable code of a suite in seeds (never reuse one: it decides seeds). `paper-v1` shares
+/// `paper`'s: its episodes draw the noise they drew when it was `paper`, and a paper and a
+/// paper-v1 row of the same instance are paired.
 fn suite_code(s: Suite) -> u64 {
     match s {
         Suite::Dense => 0,
-        Suite::Paper => 1,
+        Suite::Paper | Suite::PaperV1 => 1,
         Suite::Forest => 2,
         Suite::Walls => 3,
         Suite::Arena => 4,

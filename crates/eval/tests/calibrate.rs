@@ -16,14 +16,59 @@ fn space(text: &str) -> anyhow::Result<Space> {
 
 #[test]
 fn the_shipped_paper_rules_are_a_candidate_of_the_committed_fit() {
-    for (file, size) in [("paper-5.toml", SuiteSize::S5), ("paper-20.toml", SuiteSize::S20)] {
+    let cases = [
+        ("paper-5.toml", Suite::PaperV1, SuiteSize::S5),
+        ("paper-20.toml", Suite::PaperV1, SuiteSize::S20),
+        ("paper-levels-5.toml", Suite::Paper, SuiteSize::S5),
+        ("paper-levels-20.toml", Suite::Paper, SuiteSize::S20),
+    ];
+    for (file, suite, size) in cases {
         let s = Space::load(&repo().join("configs/calibrate").join(file)).unwrap();
-        let want = Suite::Paper.rules(size).unwrap();
+        let want = suite.rules(size).unwrap();
         assert!(
             s.candidates().unwrap().iter().any(|c| c.rules == want),
-            "{file} does not contain SuiteRules::paper({size:?}) = {want:?}"
+            "{file} does not contain the {suite} rules of {size:?} = {want:?}"
         );
     }
+    // Each level's field extent is the best of its own search, one level flown alone.
+    for size in SuiteSize::ALL {
+        let by_level = Suite::Paper.rules(size).unwrap().field_frac_by_level.unwrap();
+        for (level, frac) in [("low", by_level.low), ("moderate", by_level.moderate), ("high", by_level.high)]
+        {
+            let file = format!("levels/{}-{level}.toml", size.metres());
+            let s = Space::load(&repo().join("configs/calibrate").join(&file)).unwrap();
+            assert_eq!(s.levels, vec![level.parse::<Level>().unwrap()], "{file}");
+            assert!(
+                s.candidates().unwrap().iter().any(|c| c.rules.field_frac == frac),
+                "{file} has no {frac}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_level_listed_twice_or_none_is_refused() {
+    let head = "size = 5\nbase = \"paper-v1\"\nlayouts = 2\n";
+    let e = |levels: &str| {
+        format!(
+            "{:#}",
+            space(&format!("{head}levels = {levels}\n[values]\nfield_frac = [0.9]\n")).unwrap_err()
+        )
+    };
+    assert!(e("[]").contains("levels: at least one level"));
+    assert!(e("[\"high\", \"high\"]").contains("levels: `high` is listed twice"));
+    let ok = space(&format!("{head}levels = [\"high\"]\n[values]\nfield_frac_by_level = [{{ low = 0.8, moderate = 0.9, high = 1.2 }}]\n"))
+        .unwrap();
+    let c = ok.candidates().unwrap();
+    assert_eq!(c[0].key, "field_frac_by_level={high=1.2 low=0.8 moderate=0.9}");
+    let x = format!(
+        "{:#}",
+        space(&format!(
+            "{head}[values]\nfield_frac_by_level = [{{ low = 0.8, moderate = 0.9, high = 1.4 }}]\n"
+        ))
+        .unwrap_err()
+    );
+    assert!(x.contains("field_frac_by_level.high") && x.contains("(0, 1.295]"), "{x}");
 }
 
 #[test]

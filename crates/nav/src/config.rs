@@ -19,7 +19,7 @@ pub enum WorldDistribution {
     /// Suite cells, drawn uniformly; layout seeds come from a range disjoint from the
     /// evaluation seeds (offset 2^32), so no test layout is ever trained on.
     Suite {
-        /// Which suite's rules (`paper`, the default, or `dense`).
+        /// Which suite's rules (`paper`, the default, `paper-v1` or `dense`).
         #[serde(default)]
         suite: Suite,
         /// Cells as (size, level).

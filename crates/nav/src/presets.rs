@@ -18,7 +18,7 @@
 //! also pulls the policy's mean towards the oracle planner's command in every state the
 //! policy visits (DAgger labels), with a weight falling from 1 to 0 over the first half of
 //! the run, the second half being plain PPO fine-tuning, over a mix of kinds of world
-//! (the paper and dense suites and four world families). `trinav` (`ppo-trinav`) is
+//! (the `paper-v1` and `dense` suites and four world families). `trinav` (`ppo-trinav`) is
 //! `trinav-avoid`'s state trained the same way. The `-mix` presets are the no-map
 //! variants trained with plain PPO over the same mix of worlds (imitation does not help a
 //! state that cannot tell on which side the target lies). Measured in docs/training.md
@@ -130,9 +130,11 @@ pub const MAP_COVERAGE_M: f64 = 2.0;
 /// recipe was measured with (docs/training.md).
 pub const AVOID_COVERAGE_M: f64 = 4.0;
 
-/// The suites and families `trinav` trains over, one drawn per episode.
+/// The suites and families `trinav` trains over, one drawn per episode. `paper-v1`, not
+/// `paper`: the shipped policies were trained and chosen on it, and a preset keeps the
+/// worlds its weights came from.
 pub const TRINAV_SUITES: [Suite; 6] =
-    [Suite::Paper, Suite::Dense, Suite::Forest, Suite::Walls, Suite::Arena, Suite::Traffic];
+    [Suite::PaperV1, Suite::Dense, Suite::Forest, Suite::Walls, Suite::Arena, Suite::Traffic];
 
 /// The long budget used for the shipped policies.
 pub const LONG_STEPS: u64 = 1_000_000;

@@ -589,9 +589,11 @@ fn density_curriculum_opens_the_levels_in_order_and_only_in_training() {
 #[test]
 fn the_shield_in_the_environment_keeps_a_straight_flyer_off_what_it_sees() {
     use trinav_sim::{Level, Suite, SuiteSize};
+    // paper-v1's 20 x 20 high worlds, where the counts below were measured (on `paper`'s,
+    // whose movers have a smaller field, the straight flyer meets as many with as without).
     let cfg = NavEnvConfig {
         world: trinav_nav::WorldDistribution::Suite {
-            suite: Suite::Paper,
+            suite: Suite::PaperV1,
             cells: vec![(SuiteSize::S20, Level::High)],
         },
         use_map: false,

@@ -33,7 +33,9 @@ pub use crate::suite_cell::{Level, SuiteSize};
 /// Which generator a suite cell comes from.
 ///
 /// `paper` is fitted to the paper's published path lengths and clearances by
-/// `trinav calibrate` (docs/evaluation.md, "The calibrated paper suite"); `dense` spreads
+/// `trinav calibrate` (docs/evaluation.md, "The calibrated paper suite"), with a field
+/// extent per congestion level; `paper-v1` is its first fit, one rule set per size (the
+/// family presets train and were chosen on it, so their weights stay reproducible); `dense` spreads
 /// the obstacles over the whole target ring (the paper presets train on it, and its
 /// numbers stay reproducible). Both
 /// place cylinders under [`SuiteRules`]. The others are the world families of
@@ -46,6 +48,10 @@ pub enum Suite {
     /// Rules fitted to the paper's tables (the default).
     #[default]
     Paper,
+    /// The first fit: one rule set per size.
+    #[serde(rename = "paper-v1")]
+    #[cfg_attr(feature = "clap", value(name = "paper-v1"))]
+    PaperV1,
     /// Obstacles spread over the whole ring, targets all around it.
     Dense,
     /// Many static cylinders of radius 0.05-0.3 m, and movers.
@@ -67,7 +73,7 @@ pub enum Suite {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum SuiteDescription {
-    /// `paper` or `dense`.
+    /// `paper`, `paper-v1` or `dense`.
     Rules(SuiteRules),
     /// A world family.
     Family {
@@ -80,13 +86,22 @@ pub enum SuiteDescription {
 
 impl Suite {
     /// Every suite, the default first.
-    pub const ALL: [Suite; 7] =
-        [Suite::Paper, Suite::Dense, Suite::Forest, Suite::Walls, Suite::Arena, Suite::Traffic, Suite::Mixed];
+    pub const ALL: [Suite; 8] = [
+        Suite::Paper,
+        Suite::PaperV1,
+        Suite::Dense,
+        Suite::Forest,
+        Suite::Walls,
+        Suite::Arena,
+        Suite::Traffic,
+        Suite::Mixed,
+    ];
 
     /// The suite's name as written on the command line and in files.
     pub fn as_str(&self) -> &'static str {
         match self {
             Suite::Paper => "paper",
+            Suite::PaperV1 => "paper-v1",
             Suite::Dense => "dense",
             Suite::Forest => "forest",
             Suite::Walls => "walls",
@@ -101,10 +116,12 @@ impl Suite {
         Suite::ALL.map(|s| s.as_str()).join(", ")
     }
 
-    /// The cylinder placement rules of one size (`paper`, `dense`); `None` for a family.
+    /// The cylinder placement rules of one size (`paper`, `paper-v1`, `dense`); `None` for
+    /// a family.
     pub fn rules(&self, size: SuiteSize) -> Option<SuiteRules> {
         match self {
             Suite::Paper => Some(SuiteRules::paper(size)),
+            Suite::PaperV1 => Some(SuiteRules::paper_v1(size)),
             Suite::Dense => Some(SuiteRules::dense(size)),
             _ => None,
         }
@@ -113,7 +130,7 @@ impl Suite {
     /// A family's parameters of one size; `None` for `paper` and `dense`.
     pub fn family_rules(&self, size: SuiteSize) -> Option<FamilyRules> {
         Some(match self {
-            Suite::Paper | Suite::Dense => return None,
+            Suite::Paper | Suite::PaperV1 | Suite::Dense => return None,
             Suite::Forest => FamilyRules::Forest(ForestRules::for_size(size)),
             Suite::Walls => FamilyRules::Walls(WallsRules::for_size(size)),
             Suite::Arena => FamilyRules::Arena(ArenaRules::for_size(size)),
@@ -132,11 +149,12 @@ impl Suite {
     }
 
     /// The random stream's family code (the high half of the stream number); `dense` and
-    /// `paper` keep the codes they always had.
+    /// `paper` keep the codes they always had, and `paper-v1` shares `paper`'s, so its
+    /// cells are the ones `paper` generated before the per-level fit.
     fn stream_code(&self) -> u64 {
         match self {
             Suite::Dense => 0x5,
-            Suite::Paper => 0x6,
+            Suite::Paper | Suite::PaperV1 => 0x6,
             Suite::Forest => 0x10,
             Suite::Walls => 0x11,
             Suite::Arena => 0x12,
@@ -190,7 +208,7 @@ pub fn cell_with_rules(
     let mut rng = ChaCha8Rng::seed_from_u64(layout_seed);
     // The dense suite keeps the stream it always had, so its layouts are unchanged.
     rng.set_stream(suite.stream_code() << 32 | (size.side_m() as u64) << 8 | level.code());
-    generate(&format!("{suite}-{size}-{level}-{layout_seed}"), rules, ns, nd, &mut rng)
+    generate(&format!("{suite}-{size}-{level}-{layout_seed}"), &rules.at_level(level), ns, nd, &mut rng)
 }
 
 /// The paper's training world: 20 x 20 m, 16 static cylinders of radius 0.2 m, start at
@@ -393,7 +411,7 @@ mod tests {
 
     #[test]
     fn counts_and_determinism() {
-        for suite in [Suite::Paper, Suite::Dense] {
+        for suite in [Suite::Paper, Suite::PaperV1, Suite::Dense] {
             for size in SuiteSize::ALL {
                 for level in Level::ALL {
                     let a = suite.cell(size, level, 7);
@@ -426,6 +444,47 @@ mod tests {
         let tw = training_world(3);
         assert_eq!(tw.obstacles.len(), 16);
         assert!(tw.obstacles.iter().all(|o| !o.is_dynamic() && o.radius() == 0.2));
+    }
+
+    #[test]
+    fn each_level_of_paper_places_its_obstacles_in_its_own_field_and_paper_v1_is_the_first_fit() {
+        for size in SuiteSize::ALL {
+            let (paper, v1) = (SuiteRules::paper(size), SuiteRules::paper_v1(size));
+            let by_level = paper.field_frac_by_level.expect("paper has a field per level");
+            // Everything else is paper-v1's, and an empty cell is the same world in both.
+            assert_eq!(SuiteRules { field_frac_by_level: None, ..paper }, v1);
+            let empty = |s: Suite| s.cell(size, Level::None, 3);
+            assert_eq!(empty(Suite::Paper).targets, empty(Suite::PaperV1).targets);
+            assert!(empty(Suite::Paper).obstacles.is_empty());
+            for (level, frac) in [
+                (Level::Low, by_level.low),
+                (Level::Moderate, by_level.moderate),
+                (Level::High, by_level.high),
+            ] {
+                let r = paper.at_level(level);
+                assert_eq!(r.field_frac, frac);
+                assert_eq!(r.field_frac_by_level, None);
+                let half = r.field_half_m();
+                let mut reach = 0.0f64;
+                for seed in 0..16 {
+                    let sc = Suite::Paper.cell(size, level, seed);
+                    for o in &sc.obstacles {
+                        let (a, b) = o.movement_range();
+                        for p in [a, b] {
+                            assert!(
+                                p.x.abs() <= half + 1e-9 && p.y.abs() <= half + 1e-9,
+                                "{size} {level} {p:?}"
+                            );
+                            reach = reach.max(p.x.abs().max(p.y.abs()));
+                        }
+                    }
+                }
+                // The field is used: its outer tenth holds some obstacle over 16 layouts.
+                assert!(reach > 0.9 * half, "{size} {level}: reach {reach} of {half}");
+                // paper-v1 ignores the level: one field for all.
+                assert_eq!(v1.at_level(level), v1);
+            }
+        }
     }
 
     #[test]
@@ -492,7 +551,7 @@ mod tests {
         assert_eq!("dense".parse::<Suite>(), Ok(Suite::Dense));
         assert_eq!(
             "papr".parse::<Suite>().unwrap_err(),
-            "unknown suite `papr`; expected one of paper, dense, forest, walls, arena, traffic, mixed"
+            "unknown suite `papr`; expected one of paper, paper-v1, dense, forest, walls, arena, traffic, mixed"
         );
         assert_eq!("walls".parse::<Suite>(), Ok(Suite::Walls));
     }

@@ -4,7 +4,7 @@
 
 use crate::obstacle::{DEFAULT_CYLINDER_RADIUS, DEFAULT_OBSTACLE_SPEED};
 use crate::scenario::DEFAULT_CAPTURE_RADIUS;
-use crate::suite::SuiteSize;
+use crate::suite::{Level, SuiteSize};
 use serde::{Deserialize, Serialize};
 use trinav_core::error::{check_positive, check_positive_at_most, check_range, ConfigError};
 
@@ -28,8 +28,14 @@ pub struct SuiteRules {
     /// Obstacle radius (m).
     pub radius: f64,
     /// Half-side of the square obstacle field as a fraction of the largest one that keeps
-    /// `target_clearance_m` from the ring, in (0, 1].
+    /// `target_clearance_m` from the ring: at most 1 the field lies inside the ring, above
+    /// 1 it reaches past it toward the walls (at most so far that the obstacles stay
+    /// inside the workspace).
     pub field_frac: f64,
+    /// `field_frac` of each congested level, replacing `field_frac` where set: a field
+    /// that grows or shrinks with the obstacle count.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub field_frac_by_level: Option<ByLevel>,
     /// Minimum distance from the start point to any obstacle's swept range (m).
     pub start_clearance_m: f64,
     /// Minimum distance from every target to any obstacle's swept range (m).
@@ -62,6 +68,7 @@ impl SuiteRules {
             targets: 8,
             radius: DEFAULT_CYLINDER_RADIUS,
             field_frac: 1.0,
+            field_frac_by_level: None,
             start_clearance_m: 0.4,
             target_clearance_m: 0.3,
             static_gap_m: 0.3,
@@ -79,11 +86,12 @@ impl SuiteRules {
         }
     }
 
-    /// The `paper` suite's rules of a size: the `dense` generator's rules with the values
-    /// `trinav calibrate` fitted (configs/calibrate/*.toml, docs/evaluation.md). The
-    /// moving obstacles' mean speed is half the UAV's (the paper's statement) and they
-    /// cross the routes instead of following them (its "not from behind").
-    pub fn paper(size: SuiteSize) -> Self {
+    /// The `paper-v1` suite's rules of a size: the `dense` generator's rules with the
+    /// values `trinav calibrate` fitted per size (configs/calibrate/paper-5.toml,
+    /// paper-20.toml; docs/evaluation.md). The moving obstacles' mean speed is half the
+    /// UAV's (the paper's statement) and they cross the routes instead of following them
+    /// (its "not from behind").
+    pub fn paper_v1(size: SuiteSize) -> Self {
         let dense = Self::dense(size);
         let common =
             Self { interleave_targets: true, speed_mps: (0.15, 0.35), route_alignment_max: 0.5, ..dense };
@@ -99,6 +107,29 @@ impl SuiteRules {
             route_margin_m: fit.route_margin_m,
             ..common
         }
+    }
+
+    /// The `paper` suite's rules of a size: `paper-v1`'s with the obstacle field's extent
+    /// fitted per congestion level (configs/calibrate/paper-levels-*.toml,
+    /// docs/evaluation.md).
+    pub fn paper(size: SuiteSize) -> Self {
+        let field = match size {
+            SuiteSize::S5 => PAPER_FIELD_5,
+            SuiteSize::S20 => PAPER_FIELD_20,
+        };
+        Self { field_frac_by_level: Some(field), ..Self::paper_v1(size) }
+    }
+
+    /// The rules a cell of `level` is generated under: `field_frac` replaced by the
+    /// level's where `field_frac_by_level` is set.
+    pub fn at_level(&self, level: Level) -> Self {
+        let field_frac = match (self.field_frac_by_level, level) {
+            (None, _) | (_, Level::None) => self.field_frac,
+            (Some(f), Level::Low) => f.low,
+            (Some(f), Level::Moderate) => f.moderate,
+            (Some(f), Level::High) => f.high,
+        };
+        Self { field_frac, field_frac_by_level: None, ..*self }
     }
 
     /// Half-side of the targets' square (m).
@@ -123,7 +154,6 @@ impl SuiteRules {
             ));
         }
         check_positive_at_most("radius", self.radius, 0.25 * self.side_m)?;
-        check_positive_at_most("field_frac", self.field_frac, 1.0)?;
         let half = 0.5 * self.side_m;
         // The vehicle's disc must not start inside an obstacle, nor a target's capture disc
         // lie inside one: both are at most MIN_POINT_CLEARANCE_M in radius.
@@ -135,6 +165,17 @@ impl SuiteRules {
         check_pair("speed_mps", self.speed_mps, 1e-3, 5.0)?;
         check_range("route_alignment_max", self.route_alignment_max, 0.0, 1.0)?;
         check_range("route_margin_m", self.route_margin_m, 0.0, self.side_m)?;
+        let inner = self.ring_half_m() - self.target_clearance_m - self.radius;
+        // The largest field whose obstacles stay inside the workspace, rounded down to the
+        // shown precision so that the error's bound is itself allowed.
+        let max_frac =
+            if inner > 0.0 { ((half - self.radius) / inner * 1e3).floor() / 1e3 } else { f64::INFINITY };
+        check_positive_at_most("field_frac", self.field_frac, max_frac)?;
+        if let Some(f) = self.field_frac_by_level {
+            for (name, v) in [("low", f.low), ("moderate", f.moderate), ("high", f.high)] {
+                check_positive_at_most(&format!("field_frac_by_level.{name}"), v, max_frac)?;
+            }
+        }
         if self.field_half_m() <= 0.0 {
             return Err(ConfigError::new(
                 "target_clearance_m",
@@ -149,11 +190,24 @@ impl SuiteRules {
     }
 }
 
+/// A value for each congested level.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ByLevel {
+    /// Low congestion.
+    pub low: f64,
+    /// Moderate congestion.
+    pub moderate: f64,
+    /// High congestion.
+    pub high: f64,
+}
+
 /// Smallest start and target clearance (m): the capture radius, which also exceeds the
 /// default body radius.
 pub const MIN_POINT_CLEARANCE_M: f64 = DEFAULT_CAPTURE_RADIUS;
 
-/// The fitted values of one size of the `paper` suite: the best candidates of
+/// The fitted values of one size of the `paper-v1` suite (and `paper`'s, but for the field
+/// extent): the best candidates of
 /// `trinav calibrate --space configs/calibrate/paper-5.toml,configs/calibrate/paper-20.toml`.
 struct PaperFit {
     target_ring: f64,
@@ -181,6 +235,14 @@ const PAPER_FIT_20: PaperFit = PaperFit {
     route_margin_m: 1.0,
 };
 
+/// 5 x 5 m field extents per level (`paper`), the best candidates of
+/// configs/calibrate/levels/5-*.toml: the four or eight obstacles of low and moderate
+/// inside the ring, the sixteen of high spread past it toward the walls.
+const PAPER_FIELD_5: ByLevel = ByLevel { low: 0.8, moderate: 0.875, high: 1.225 };
+/// 20 x 20 m field extents per level (`paper`), the best candidates of
+/// configs/calibrate/levels/20-*.toml.
+const PAPER_FIELD_20: ByLevel = ByLevel { low: 1.2, moderate: 0.8, high: 0.95 };
+
 fn check_pair(field: &str, (lo, hi): (f64, f64), min: f64, max: f64) -> Result<(), ConfigError> {
     check_range(&format!("{field}[0]"), lo, min, max)?;
     check_range(&format!("{field}[1]"), hi, lo, max)
@@ -201,9 +263,12 @@ mod tests {
                 }
             }
         }
-        let cases: [(SuiteRules, &str); 6] = [
+        let wide = ByLevel { low: 1.0, moderate: 1.0, high: 1.4 };
+        let cases: [(SuiteRules, &str); 8] = [
             (SuiteRules { target_arc: 0.0, ..ok }, "target_arc"),
-            (SuiteRules { field_frac: 1.5, ..ok }, "field_frac"),
+            (SuiteRules { field_frac: 1.4, ..ok }, "field_frac"),
+            (SuiteRules { field_frac: 0.0, ..ok }, "field_frac"),
+            (SuiteRules { field_frac_by_level: Some(wide), ..ok }, "field_frac_by_level.high"),
             (SuiteRules { speed_mps: (0.3, 0.2), ..ok }, "speed_mps[1]"),
             (SuiteRules { route_alignment_max: f64::NAN, ..ok }, "route_alignment_max"),
             (SuiteRules { target_clearance_m: 2.2, ..ok }, "target_clearance_m"),

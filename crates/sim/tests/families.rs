@@ -168,7 +168,7 @@ fn descriptions_record_the_family_parameters_and_round_trip() {
             let back: SuiteDescription = serde_json::from_str(&json).unwrap();
             assert_eq!(back, d, "{json}");
             match (suite, &d) {
-                (Suite::Paper | Suite::Dense, SuiteDescription::Rules(r)) => {
+                (Suite::Paper | Suite::PaperV1 | Suite::Dense, SuiteDescription::Rules(r)) => {
                     // Written exactly as the rules alone, as manifests did before families.
                     assert_eq!(json, serde_json::to_string(r).unwrap());
                 }
