@@ -70,5 +70,5 @@ def test_the_suite_decides_the_training_worlds():
     a = trinav.train("paper-nomap", seed=1, steps=2048, eval_freq=0, suite="paper")
     b = trinav.train("paper-nomap", seed=1, steps=2048, eval_freq=0, suite="dense")
     assert a["updates"][0]["train/loss"] != b["updates"][0]["train/loss"]
-    with pytest.raises(ValueError, match="unknown suite `sparse`; known suites: paper, dense, forest, walls, arena, traffic, mixed"):
+    with pytest.raises(ValueError, match="unknown suite `sparse`; known suites: paper, paper-v1, dense, forest, walls, arena, traffic, mixed"):
         trinav.preset_config("paper-nomap", suite="sparse")
