@@ -236,8 +236,8 @@ const PAPER_FIT_20: PaperFit = PaperFit {
 };
 
 /// 5 x 5 m field extents per level (`paper`), the best candidates of
-/// configs/calibrate/levels/5-*.toml: the four or eight obstacles of low and moderate
-/// inside the ring, the sixteen of high spread past it toward the walls.
+/// configs/calibrate/levels/5-*.toml: the two or four obstacles of low and moderate
+/// inside the ring, the eight of high spread past it toward the walls.
 const PAPER_FIELD_5: ByLevel = ByLevel { low: 0.8, moderate: 0.875, high: 1.225 };
 /// 20 x 20 m field extents per level (`paper`), the best candidates of
 /// configs/calibrate/levels/20-*.toml.
