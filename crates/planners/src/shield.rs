@@ -58,6 +58,15 @@ pub struct ShieldConfig {
     /// five suites, and longer gives nothing more. 1,024: the three beams' returns of 20 s
     /// at 10 Hz are 600.
     pub memory: HitMemoryConfig,
+    /// Speed at which a remembered return may be moving (m/s, in [0, 2], default 0: every
+    /// return is taken as fixed). Above 0 a return's clearance grows by this speed times
+    /// its age at each predicted instant (its age now plus the time ahead), up to
+    /// `mover_cap_s` of growth: a mover seen a second ago may be 0.35 m closer now and
+    /// closer still by the end of an escape.
+    pub mover_speed_mps: f64,
+    /// The longest the growth goes on (s, in [0, 30], default 2): older returns keep the
+    /// clearance of `mover_speed_mps` x `mover_cap_s` on top of `clearance_m`.
+    pub mover_cap_s: f64,
 }
 
 impl Default for ShieldConfig {
@@ -69,6 +78,8 @@ impl Default for ShieldConfig {
             yaw_lag_s: 0.23,
             capture_m: 0.1,
             memory: HitMemoryConfig { duration_s: 20.0, max_points: 1024, merge_distance_m: 0.0 },
+            mover_speed_mps: 0.0,
+            mover_cap_s: 2.0,
         }
     }
 }
@@ -86,6 +97,8 @@ impl ShieldConfig {
         }
         check_range("shield.yaw_lag_s", self.yaw_lag_s, 0.0, 2.0)?;
         check_positive_at_most("shield.capture_m", self.capture_m, 5.0)?;
+        check_range("shield.mover_speed_mps", self.mover_speed_mps, 0.0, 2.0)?;
+        check_range("shield.mover_cap_s", self.mover_cap_s, 0.0, 30.0)?;
         self.memory.validate("shield.memory")
     }
 }
@@ -98,8 +111,9 @@ pub struct SafetyFilter {
     cfg: ShieldConfig,
     memory: HitMemory,
     /// The remembered returns a prediction from the current pose can come within the
-    /// clearance of (the rest cannot change any decision, so the rollouts skip them).
-    near: Vec<Vec2>,
+    /// clearance of (the rest cannot change any decision, so the rollouts skip them), each
+    /// with its age (s).
+    near: Vec<(Vec2, f64)>,
     overrides: usize,
     last_was_override: bool,
     /// The last command sent, taken as the current yaw rate of the prediction.
@@ -194,9 +208,19 @@ impl SafetyFilter {
         nearest_safe.unwrap_or(clearest).1
     }
 
-    /// Smallest squared distance from (x, y) to a remembered return near the vehicle.
-    fn nearest2(&self, x: f64, y: f64) -> f64 {
-        self.near.iter().map(|o| (x - o.x).powi(2) + (y - o.y).powi(2)).fold(f64::INFINITY, f64::min)
+    /// Smallest distance from (x, y) to a remembered return near the vehicle, `ahead` s
+    /// from now, less each return's growth (`mover_speed_mps`).
+    fn nearest(&self, x: f64, y: f64, ahead: f64) -> f64 {
+        let (v, cap) = (self.cfg.mover_speed_mps, self.cfg.mover_cap_s);
+        if v == 0.0 {
+            // Fixed returns: one square root, of the smallest squared distance.
+            let d2 = self.near.iter().map(|(o, _)| (x - o.x).powi(2) + (y - o.y).powi(2));
+            return d2.fold(f64::INFINITY, f64::min).sqrt();
+        }
+        self.near
+            .iter()
+            .map(|(o, age)| ((x - o.x).powi(2) + (y - o.y).powi(2)).sqrt() - v * (age + ahead).min(cap))
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Keeps in `near` the returns within reach of any prediction: the path of one period
@@ -205,11 +229,17 @@ impl SafetyFilter {
     /// neither make an escape unsafe nor be the nearest of an unsafe one.
     fn select_near(&mut self, input: &PlannerInput<'_>) {
         let steps = (self.cfg.lookahead_s / input.dt).ceil().max(1.0);
-        let reach = input.speed.abs() * input.dt * (steps + 1.0) + self.cfg.clearance_m + 1e-9;
+        let growth = self.cfg.mover_speed_mps * self.cfg.mover_cap_s;
+        let reach = input.speed.abs() * input.dt * (steps + 1.0) + self.cfg.clearance_m + growth + 1e-9;
         let p = input.pose.position();
         self.near.clear();
-        self.near
-            .extend(self.memory.points().iter().map(|h| h.p).filter(|q| (*q - p).norm2() <= reach * reach));
+        self.near.extend(
+            self.memory
+                .points()
+                .iter()
+                .filter(|h| (h.p - p).norm2() <= reach * reach)
+                .map(|h| (h.p, (input.t - h.t).max(0.0))),
+        );
     }
 
     /// The clearance `first` leaves: fly it for one period, then the best of holding it, a
@@ -225,27 +255,27 @@ impl SafetyFilter {
             |s: &UnicycleState| (s.x - input.target.x).powi(2) + (s.y - input.target.y).powi(2) <= capture2;
         let mut s0 = UnicycleState { x: p.x, y: p.y, yaw: p.yaw, r: self.last_command };
         s0.step(first, input.speed, input.dt, lag);
-        let start = self.nearest2(s0.x, s0.y);
+        let start = self.nearest(s0.x, s0.y, input.dt);
         if reached(&s0) {
-            return start.sqrt();
+            return start;
         }
         let mut best = f64::NEG_INFINITY;
         for c in [first, input.r_max, input.r_min] {
             let mut s = s0;
-            let mut d2 = start;
-            for _ in 0..steps {
-                if d2 <= best {
+            let mut d = start;
+            for k in 0..steps {
+                if d <= best {
                     break; // cannot beat an escape already found
                 }
                 s.step(c, input.speed, input.dt, lag);
-                d2 = d2.min(self.nearest2(s.x, s.y));
+                d = d.min(self.nearest(s.x, s.y, (k + 2) as f64 * input.dt));
                 if reached(&s) {
                     break;
                 }
             }
-            best = best.max(d2);
+            best = best.max(d);
         }
-        best.sqrt()
+        best
     }
 }
 
@@ -321,6 +351,35 @@ mod tests {
         assert_eq!(bad(ShieldConfig { capture_m: 0.0, ..Default::default() }), "shield.capture_m");
         let memory = HitMemoryConfig { duration_s: -1.0, ..ShieldConfig::default().memory };
         assert_eq!(bad(ShieldConfig { memory, ..Default::default() }), "shield.memory.duration_s");
+        assert_eq!(
+            bad(ShieldConfig { mover_speed_mps: -0.1, ..Default::default() }),
+            "shield.mover_speed_mps"
+        );
+        assert_eq!(bad(ShieldConfig { mover_cap_s: f64::NAN, ..Default::default() }), "shield.mover_cap_s");
+    }
+
+    #[test]
+    fn a_return_that_may_move_needs_more_room_the_older_it_is() {
+        // A return 1.5 m ahead leaves holding straight a way out if it stays put (the
+        // test above). Taken as moving at 0.5 m/s, a second old (seen at t = 0, flown
+        // past at t = 1 with nothing seen since), it may already be 0.5 m nearer and
+        // nearer still by the end of the escape: holding straight is overridden.
+        let b = Beam::default_three();
+        let ahead = reading(Some(1.5), None, None);
+        let none = reading(None, None, None);
+        let fixed = ShieldConfig::default();
+        let moving = ShieldConfig { mover_speed_mps: 0.5, mover_cap_s: 4.0, ..fixed };
+        let run = |cfg: ShieldConfig| {
+            let mut s = Shield::new(cfg, ConstantPlanner(0.0)).unwrap();
+            s.plan(&input(0.0, Pose2::new(0.0, 0.0, 0.0), &ahead, &b));
+            let r = s.plan(&input(1.0, Pose2::new(0.3, 0.0, 0.0), &none, &b));
+            (r, s.last_was_override())
+        };
+        assert_eq!(run(fixed), (0.0, false));
+        let (r, overridden) = run(moving);
+        assert!(overridden && r != 0.0, "a possibly moving return 1.2 m ahead did not turn it ({r})");
+        // With no growth time, the moving return is a fixed one.
+        assert_eq!(run(ShieldConfig { mover_cap_s: 0.0, ..moving }), (0.0, false));
     }
 
     #[test]

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Experiment: a shield that lets remembered returns move (`mover_speed_mps`,
+# `mover_cap_s`, docs/planners.md) behind the shipped `ppo-trinav`. Each setting below
+# (written to OUT/sweep/NAME.toml, the default shield otherwise) is flown on the
+# validation layouts (1000-1047 x 4 targets, the six congested cells) of the paper suite
+# and the four families, beside the default shield; prints success per suite and the mean
+# over the five, and the paper suite's 20 x 20 high cell on its own.
+#
+# usage: scripts/exp-shield-movers.sh OUT_DIR. TRINAV (default target/release/trinav) names
+# the binary; FENCE=1 flies every setting inside the geofence too (`...+fence`).
+set -euo pipefail
+out=$1
+bin=${TRINAV:-target/release/trinav}
+mkdir -p "$out/sweep"
+# name: mover_speed_mps mover_cap_s
+settings=("v0.25-c1 0.25 1" "v0.25-c2 0.25 2" "v0.35-c1 0.35 1" "v0.35-c2 0.35 2" "v0.5-c1 0.5 1" "v0.35-c4 0.35 4")
+fence=""
+[ "${FENCE:-0}" = 1 ] && fence=+fence
+methods=ppo-trinav+shield$fence
+for s in "${settings[@]}"; do
+  read -r name v cap <<< "$s"
+  f="$out/sweep/$name.toml"
+  printf 'mover_speed_mps = %s\nmover_cap_s = %s\n' "$v" "$cap" > "$f"
+  methods+=",ppo-trinav+shield:$f$fence"
+done
+for suite in paper forest walls arena traffic; do
+  "$bin" eval --suite "$suite" --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
+    --methods "$methods" --out "$out/validation-$suite" --quiet > /dev/null
+done
+echo "validation success % (paper forest walls arena traffic, mean)"
+for suite in paper forest walls arena traffic; do
+  awk -F, -v s="$suite" 'NR > 1 { r[$1] += $6; n[$1]++ } END { for (m in r) printf "%s %s %.4f\n", m, s, r[m] / n[m] }' \
+    "$out/validation-$suite/summary.csv"
+done | awk '{ v[$1] = v[$1] sprintf(" %5.1f", 100 * $3); t[$1] += 100 * $3 } END { for (m in v) printf "%s%s  mean %.2f\n", m, v[m], t[m] / 5 }' |
+  sort -k8,8nr
+echo "paper 20 x 20 high: success %, collisions with movers"
+awk -F, 'NR > 1 && $2 == 20 && $3 == "high" { printf "%s %.1f %s\n", $1, 100 * $6, $23 }' "$out/validation-paper/summary.csv"
