@@ -13,7 +13,10 @@ out=$1
 bin=${TRINAV:-target/release/trinav}
 mkdir -p "$out/sweep"
 # name: mover_speed_mps mover_cap_s
-settings=("v0.25-c1 0.25 1" "v0.25-c2 0.25 2" "v0.35-c1 0.35 1" "v0.35-c2 0.35 2" "v0.5-c1 0.5 1" "v0.35-c4 0.35 4")
+settings=(
+  "v0.1-c1 0.1 1" "v0.15-c1 0.15 1" "v0.2-c1 0.2 1" "v0.25-c0.5 0.25 0.5" "v0.25-c1 0.25 1" "v0.25-c2 0.25 2"
+  "v0.35-c1 0.35 1" "v0.35-c2 0.35 2" "v0.5-c1 0.5 1" "v0.35-c4 0.35 4"
+)
 fence=""
 [ "${FENCE:-0}" = 1 ] && fence=+fence
 methods=ppo-trinav+shield$fence
