@@ -336,6 +336,11 @@ mod tests {
         let wide = file("shield-wide.toml", "clearance_m = 0.4\n");
         assert_ne!(commands("goal+shield"), commands("goal"));
         assert_ne!(commands(&format!("goal+shield:{wide}")), commands("goal+shield"));
+        // The shipped setting with possibly moving returns reads, and it changes commands.
+        let movers = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/shield/movers.toml");
+        let movers = format!("goal+shield:{}", movers.display());
+        assert_eq!(r.make(&movers, &sc).unwrap().name(), "goal+shield");
+        assert_ne!(commands(&movers), commands("goal+shield"));
         let bad = file("shield-bad.toml", "clearance_m = 9.0\n");
         let e = format!("{:#}", r.make(&format!("goal+shield:{bad}"), &sc).err().unwrap());
         assert!(e.contains("shield.clearance_m"), "{e}");
