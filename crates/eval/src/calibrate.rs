@@ -5,9 +5,10 @@
 //! clearance (mean distance to the nearest obstacle centre). Those are properties of its
 //! worlds more than of its methods. A [`Space`] names a base rule set and, for some
 //! [`SuiteRules`] fields, lists of values; every combination (the cartesian product) is a
-//! candidate. Each candidate's cells (all four levels of one size) are generated on
-//! calibration layout seeds (5000 and up by default: disjoint from the test layouts 0-95
-//! and the validation layouts 1000-1047), flown by the listed methods, and compared with
+//! candidate. Each candidate's cells (the space's levels of one size, all four unless it
+//! lists some) are generated on calibration layout seeds (5000 and up by default: disjoint
+//! from the test layouts 0-95 and the validation layouts 1000-1047), flown by the listed
+//! methods, and compared with
 //! the paper's rows for those methods. The score uses the first method (MPC, the paper's
 //! baseline) against the targets:
 //!
@@ -122,6 +123,11 @@ impl Space {
             anyhow::ensure!(!self.levels[..i].contains(l), "levels: `{l}` is listed twice");
         }
         Ok(())
+    }
+
+    /// The levels flown, joined by `sep`.
+    fn level_names(&self, sep: &str) -> String {
+        self.levels.iter().map(|l| l.to_string()).collect::<Vec<_>>().join(sep)
     }
 
     /// Every combination of the listed values, each validated. An empty space (no field,
@@ -352,7 +358,7 @@ fn setup(space: &Space) -> String {
         space.layouts,
         space.targets,
         space.methods.join(" "),
-        space.levels.iter().map(|l| l.to_string()).collect::<Vec<_>>().join(" "),
+        space.level_names(" "),
         crate::manifest::binary_version()
     )
 }
@@ -459,7 +465,7 @@ pub fn report(space: &Space, s: &Search) -> String {
         space.first_layout,
         space.first_layout + space.layouts - 1,
         space.targets,
-        space.levels.iter().map(|l| l.to_string()).collect::<Vec<_>>().join(", ")
+        space.level_names(", ")
     );
     let _ = writeln!(r, "| rank | candidate | score ({}) | within tolerance |", space.methods[0]);
     let _ = writeln!(r, "|---|---|---|---|");

@@ -33,11 +33,10 @@ fn the_shipped_paper_rules_are_a_candidate_of_the_committed_fit() {
     // Each level's field extent is the best of its own search, one level flown alone.
     for size in SuiteSize::ALL {
         let by_level = Suite::Paper.rules(size).unwrap().field_frac_by_level.unwrap();
-        for (level, frac) in [("low", by_level.low), ("moderate", by_level.moderate), ("high", by_level.high)]
-        {
+        for (level, frac) in by_level.levels() {
             let file = format!("levels/{}-{level}.toml", size.metres());
             let s = Space::load(&repo().join("configs/calibrate").join(&file)).unwrap();
-            assert_eq!(s.levels, vec![level.parse::<Level>().unwrap()], "{file}");
+            assert_eq!(s.levels, vec![level], "{file}");
             assert!(
                 s.candidates().unwrap().iter().any(|c| c.rules.field_frac == frac),
                 "{file} has no {frac}"

@@ -456,11 +456,7 @@ mod tests {
             let empty = |s: Suite| s.cell(size, Level::None, 3);
             assert_eq!(empty(Suite::Paper).targets, empty(Suite::PaperV1).targets);
             assert!(empty(Suite::Paper).obstacles.is_empty());
-            for (level, frac) in [
-                (Level::Low, by_level.low),
-                (Level::Moderate, by_level.moderate),
-                (Level::High, by_level.high),
-            ] {
+            for (level, frac) in by_level.levels() {
                 let r = paper.at_level(level);
                 assert_eq!(r.field_frac, frac);
                 assert_eq!(r.field_frac_by_level, None);

@@ -123,12 +123,7 @@ impl SuiteRules {
     /// The rules a cell of `level` is generated under: `field_frac` replaced by the
     /// level's where `field_frac_by_level` is set.
     pub fn at_level(&self, level: Level) -> Self {
-        let field_frac = match (self.field_frac_by_level, level) {
-            (None, _) | (_, Level::None) => self.field_frac,
-            (Some(f), Level::Low) => f.low,
-            (Some(f), Level::Moderate) => f.moderate,
-            (Some(f), Level::High) => f.high,
-        };
+        let field_frac = self.field_frac_by_level.and_then(|f| f.get(level)).unwrap_or(self.field_frac);
         Self { field_frac, field_frac_by_level: None, ..*self }
     }
 
@@ -172,8 +167,8 @@ impl SuiteRules {
             if inner > 0.0 { ((half - self.radius) / inner * 1e3).floor() / 1e3 } else { f64::INFINITY };
         check_positive_at_most("field_frac", self.field_frac, max_frac)?;
         if let Some(f) = self.field_frac_by_level {
-            for (name, v) in [("low", f.low), ("moderate", f.moderate), ("high", f.high)] {
-                check_positive_at_most(&format!("field_frac_by_level.{name}"), v, max_frac)?;
+            for (level, v) in f.levels() {
+                check_positive_at_most(&format!("field_frac_by_level.{level}"), v, max_frac)?;
             }
         }
         if self.field_half_m() <= 0.0 {
@@ -200,6 +195,23 @@ pub struct ByLevel {
     pub moderate: f64,
     /// High congestion.
     pub high: f64,
+}
+
+impl ByLevel {
+    /// The value of a congested level; `None` for the empty one.
+    pub fn get(&self, level: Level) -> Option<f64> {
+        match level {
+            Level::None => None,
+            Level::Low => Some(self.low),
+            Level::Moderate => Some(self.moderate),
+            Level::High => Some(self.high),
+        }
+    }
+
+    /// Each congested level with its value, in increasing congestion.
+    pub fn levels(&self) -> [(Level, f64); 3] {
+        [(Level::Low, self.low), (Level::Moderate, self.moderate), (Level::High, self.high)]
+    }
 }
 
 /// Smallest start and target clearance (m): the capture radius, which also exceeds the
