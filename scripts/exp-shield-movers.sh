@@ -31,10 +31,6 @@ for suite in paper forest walls arena traffic; do
     --methods "$methods" --out "$out/validation-$suite" --quiet > /dev/null
 done
 echo "validation success % (paper forest walls arena traffic, mean)"
-for suite in paper forest walls arena traffic; do
-  awk -F, -v s="$suite" 'NR > 1 { r[$1] += $6; n[$1]++ } END { for (m in r) printf "%s %s %.4f\n", m, s, r[m] / n[m] }' \
-    "$out/validation-$suite/summary.csv"
-done | awk '{ v[$1] = v[$1] sprintf(" %5.1f", 100 * $3); t[$1] += 100 * $3 } END { for (m in v) printf "%s%s  mean %.2f\n", m, v[m], t[m] / 5 }' |
-  sort -k8,8nr
+"$(dirname "$0")/lib/suite-table.sh" "$out/validation" paper forest walls arena traffic | sort -k8,8nr
 echo "paper 20 x 20 high: success %, collisions with movers"
 awk -F, 'NR > 1 && $2 == 20 && $3 == "high" { printf "%s %.1f %s\n", $1, 100 * $6, $23 }' "$out/validation-paper/summary.csv"

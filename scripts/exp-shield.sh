@@ -37,11 +37,7 @@ for suite in "${suites[@]}"; do
     --methods "$methods" --out "$out/validation-$suite" --restart --quiet > /dev/null
 done
 echo "validation success % (${suites[*]}, mean)"
-for suite in "${suites[@]}"; do
-  awk -F, -v s="$suite" 'NR > 1 { r[$1] += $6; n[$1]++ } END { for (m in r) printf "%s %s %.4f\n", m, s, r[m] / n[m] }' \
-    "$out/validation-$suite/summary.csv"
-done | awk '{ v[$1] = v[$1] sprintf(" %5.1f", 100 * $3); t[$1] += 100 * $3 } END { for (m in v) printf "%s%s  mean %.2f\n", m, v[m], t[m] / 5 }' |
-  sort -k8,8nr
+"$(dirname "$0")/lib/suite-table.sh" "$out/validation" "${suites[@]}" | sort -k8,8nr
 "$bin" eval --suite paper-v1 --sizes 5,20 --levels low,moderate,high --layouts 96 \
   --methods ppo-trinav+shield,goal+shield,ppo-trinav+shield+fence --out "$out/test-paper" --restart --quiet > /dev/null
 for f in forest walls arena traffic mixed; do
