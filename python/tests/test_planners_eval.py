@@ -70,6 +70,17 @@ def test_planner_objects_plan_and_refuse_bad_input():
         trinav.Planner("rrt")
     with pytest.raises(ValueError, match="no-such-dir"):
         trinav.Planner("policy:/no-such-dir")
+    # The seen oracle needs to know what each reading returned from; the simulator does.
+    seen = trinav.Planner("oracle-seen")
+    with pytest.raises(ValueError, match="oracle-seen needs"):
+        seen.plan(0.0, 0.0, 0.0, [None, None, None], (1.0, 0.0))
+    line = trinav.Scenario.from_toml(
+        'name = "line"\nworkspace = { x_min = -2.5, x_max = 2.5, y_min = -2.5, y_max = 2.5 }\n'
+        'start = { x = 0.0, y = 0.0, yaw = 0.0 }\ntargets = [{ x = 2.0, y = 0.0 }]\n'
+        'obstacles = [{ shape = "cylinder", x = 1.0, y = 0.0, radius = 0.2 }]\n'
+    )
+    flown = line.simulate(trinav.Planner("oracle-seen", scenario=line), target=0, seed=1, timing=False)
+    assert flown["outcome"]["termination"] == "success", "the front beam shows the cylinder in time"
 
 
 def test_learned_planner_and_wrappers_build_from_the_registry():

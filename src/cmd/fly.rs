@@ -131,8 +131,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     let base = args.planner.split(['+', ':']).next().unwrap_or("");
     anyhow::ensure!(
-        base != "oracle",
-        "--planner oracle reads the true world, which a real flight does not have"
+        base != "oracle" && base != "oracle-seen",
+        "--planner {base} reads the true world, which a real flight does not have"
     );
     let mut planner = super::simulate::make_planner(&args.planner, &sc, 0)?;
     let trace = args.trace.clone().unwrap_or_else(|| {

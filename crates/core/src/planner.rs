@@ -10,6 +10,14 @@ use serde::{Deserialize, Serialize};
 pub trait WorldOracle: Sync {
     /// Appends every obstacle's true shape at time `t` (s) to `out`.
     fn shapes_at(&self, t: f64, out: &mut Vec<Shape>);
+
+    /// For each of the step's range readings, in beam order, the index (in
+    /// [`WorldOracle::shapes_at`] order) of the obstacle it returned from, `None` for no
+    /// return; `None` as a whole where the world does not know (the default). The
+    /// `oracle-seen` planner reads it to learn what the beams have shown.
+    fn range_sources(&self) -> Option<&[Option<usize>]> {
+        None
+    }
 }
 
 /// What a planner sees at one control step.

@@ -47,6 +47,9 @@ pub enum MethodId {
     Apf,
     /// Sees every obstacle (an upper bound, not in the paper).
     Oracle,
+    /// Sees the obstacles its beams have returned, whole and in motion (a bound on what
+    /// the three beams show, not in the paper).
+    OracleSeen,
     /// Steers at the target, blind (a reference).
     Goal,
 }
@@ -55,7 +58,7 @@ use MethodId as M;
 
 impl MethodId {
     /// Every built-in method, learned ones first in the paper's table order.
-    pub const ALL: [MethodId; 16] = [
+    pub const ALL: [MethodId; 17] = [
         M::PpoNoMap,
         M::PpoNoMapSshape,
         M::PpoStandard,
@@ -71,6 +74,7 @@ impl MethodId {
         M::Dwa,
         M::Apf,
         M::Oracle,
+        M::OracleSeen,
         M::Goal,
     ];
 
@@ -98,6 +102,7 @@ impl MethodId {
             M::Dwa => "dwa",
             M::Apf => "apf",
             M::Oracle => "oracle",
+            M::OracleSeen => "oracle-seen",
             M::Goal => "goal",
         }
     }
@@ -121,6 +126,7 @@ impl MethodId {
             M::Dwa => "DWA",
             M::Apf => "APF",
             M::Oracle => "Oracle",
+            M::OracleSeen => "Oracle, seen obstacles only",
             M::Goal => "Goal (blind)",
         }
     }

@@ -24,8 +24,8 @@ use trinav_core::{GoalPlanner, GoalPlannerConfig, Planner};
 use trinav_nav::presets::preset;
 use trinav_nav::LearnedPlanner;
 use trinav_planners::{
-    Apf, ApfConfig, Dwa, DwaConfig, Geofence, GeofenceConfig, Mpc, MpcConfig, Oracle, OracleConfig, Rect,
-    SShape, SShapeConfig, Shield, ShieldConfig,
+    Apf, ApfConfig, Dwa, DwaConfig, Geofence, GeofenceConfig, Mpc, MpcConfig, Oracle, OracleConfig,
+    OracleSeen, Rect, SShape, SShapeConfig, Shield, ShieldConfig,
 };
 use trinav_ppo::Policy;
 use trinav_sim::Scenario;
@@ -123,6 +123,9 @@ fn classical(name: &str, file: Option<&str>) -> Result<Option<Box<dyn Planner>>>
         Some(MethodId::Dwa) => boxed(Dwa::new(planner_config::<DwaConfig>(file)?).map_err(ctx)?),
         Some(MethodId::Apf) => boxed(Apf::new(planner_config::<ApfConfig>(file)?).map_err(ctx)?),
         Some(MethodId::Oracle) => boxed(Oracle::new(planner_config::<OracleConfig>(file)?).map_err(ctx)?),
+        Some(MethodId::OracleSeen) => {
+            boxed(OracleSeen::new(planner_config::<OracleConfig>(file)?).map_err(ctx)?)
+        }
         _ => return Ok(None),
     }))
 }
@@ -310,6 +313,22 @@ mod tests {
         let wide = file("dwa-wide.toml", "obstacle_radius_m = 0.6\nw_clearance = 4.0\n");
         assert_eq!(commands(&format!("dwa:{same}")), commands("dwa"));
         assert_ne!(commands(&format!("dwa:{wide}")), commands("dwa"));
+    }
+
+    #[test]
+    fn the_seen_oracle_flies_the_oracles_search_on_what_its_beams_returned() {
+        // It takes the oracle's settings file, and refuses a bad one by the field's name.
+        let cfg = file("oracle-margin.toml", "safety_margin_m = 0.1\n");
+        let seen = commands("oracle-seen");
+        assert!(!seen.is_empty());
+        assert_ne!(commands(&format!("oracle-seen:{cfg}")), seen, "the settings file is read");
+        let sc = world();
+        let r = Registry::new(default_policies_dir());
+        assert_eq!(r.make("oracle-seen", &sc).unwrap().name(), "oracle-seen");
+        assert_eq!(r.make("oracle-seen+fence", &sc).unwrap().name(), "oracle-seen+fence");
+        let bad = file("oracle-bad.toml", "samples = 1\n");
+        let e = r.make(&format!("oracle-seen:{bad}"), &sc).err().unwrap().to_string();
+        assert!(e.contains("samples"), "{e}");
     }
 
     #[test]

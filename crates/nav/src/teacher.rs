@@ -10,11 +10,11 @@
 //! turn rate rather than from the rate its own (unused) commands would have produced.
 
 use serde::{Deserialize, Serialize};
-use trinav_core::{ConfigError, Planner, Shape, WorldOracle};
+use trinav_core::{ConfigError, Planner};
 use trinav_planners::{
-    Geofence, GeofenceConfig, Mpc, MpcConfig, Oracle, OracleConfig, Rect, Shield, ShieldConfig,
+    Geofence, GeofenceConfig, Mpc, MpcConfig, Oracle, OracleConfig, Rect, SeenSet, Shield, ShieldConfig,
 };
-use trinav_sim::{Sim, World};
+use trinav_sim::Sim;
 
 /// What the teacher knows of the world.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -59,7 +59,7 @@ type SensingPlanner = Geofence<Shield<Mpc>>;
 pub struct Teacher {
     knows: TeacherKnowledge,
     oracle: Oracle,
-    seen: Vec<bool>,
+    seen: SeenSet,
     sensing: Option<(SensingPlanner, f64)>,
 }
 
@@ -69,32 +69,19 @@ impl std::fmt::Debug for Teacher {
     }
 }
 
-/// The world as the `seen` teacher knows it.
-struct SeenWorld<'a> {
-    world: &'a World,
-    seen: &'a [bool],
-}
-
-impl WorldOracle for SeenWorld<'_> {
-    fn shapes_at(&self, t: f64, out: &mut Vec<Shape>) {
-        out.extend(self.seen.iter().enumerate().filter(|(_, s)| **s).map(|(i, _)| self.world.shape_at(i, t)));
-    }
-}
-
 impl Teacher {
     /// A teacher with a validated configuration.
     pub fn new(cfg: &TeacherConfig) -> Result<Self, ConfigError> {
         cfg.validate()?;
         let oracle = Oracle::new(cfg.oracle).map_err(|e| e.within("teacher"))?;
-        Ok(Self { knows: cfg.knows, oracle, seen: Vec::new(), sensing: None })
+        Ok(Self { knows: cfg.knows, oracle, seen: SeenSet::default(), sensing: None })
     }
 
     /// Starts an episode in `sim` (after its reset).
     pub fn reset(&mut self, sim: &Sim) {
         self.oracle.reset();
         self.seen.clear();
-        self.seen.resize(sim.world().len(), false);
-        self.mark(sim);
+        self.seen.mark(sim.range_sources());
         if self.knows == TeacherKnowledge::Sensing {
             let w = &sim.scenario().workspace;
             let ws = Rect { x_min: w.x_min, x_max: w.x_max, y_min: w.y_min, y_max: w.y_max };
@@ -114,7 +101,7 @@ impl Teacher {
     /// one step, and what its beams returned after it.
     pub fn after_step(&mut self, cmd: f64, sim: &Sim) {
         self.oracle.commit(cmd, sim.scenario().vehicle.dt);
-        self.mark(sim);
+        self.seen.mark(sim.range_sources());
         if sim.termination().is_none() {
             self.plan(sim);
         }
@@ -129,19 +116,13 @@ impl Teacher {
         }
     }
 
-    fn mark(&mut self, sim: &Sim) {
-        for &i in sim.range_sources().iter().flatten() {
-            self.seen[i] = true;
-        }
-    }
-
     /// The teacher's command (rad/s) in `sim`'s current state; its own state is unchanged.
     pub fn action(&mut self, sim: &Sim) -> f64 {
         if let Some((_, cmd)) = &self.sensing {
             return *cmd;
         }
         let mut input = sim.planner_input();
-        let seen = SeenWorld { world: sim.world(), seen: &self.seen };
+        let seen = self.seen.view(sim.world());
         if self.knows == TeacherKnowledge::Seen {
             input.oracle = Some(&seen);
         }
@@ -150,6 +131,6 @@ impl Teacher {
 
     /// How many obstacles the beams have returned this episode.
     pub fn seen_count(&self) -> usize {
-        self.seen.iter().filter(|s| **s).count()
+        self.seen.count()
     }
 }

@@ -24,6 +24,7 @@ pub mod geofence;
 pub mod hit_memory;
 pub mod mpc;
 pub mod oracle;
+pub mod oracle_seen;
 pub mod s_shape;
 pub mod shield;
 mod unicycle;
@@ -34,6 +35,7 @@ pub use geofence::{Geofence, GeofenceConfig, Rect};
 pub use hit_memory::{HitMemory, HitMemoryConfig, HitPoint};
 pub use mpc::{Mpc, MpcConfig, MpcStats};
 pub use oracle::{Oracle, OracleConfig};
+pub use oracle_seen::{OracleSeen, SeenSet, SeenView};
 pub use s_shape::{SShape, SShapeConfig};
 pub use shield::{SafetyFilter, Shield, ShieldConfig};
 

@@ -16,7 +16,7 @@ use crate::{
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use trinav_core::{Beam, ConfigError, PlannerInput, Pose2, RangeReading, Vec2};
+use trinav_core::{Beam, ConfigError, PlannerInput, Pose2, RangeReading, Shape, Vec2, WorldOracle};
 
 /// Run options that are not part of the world.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -130,7 +130,9 @@ pub struct Sim {
     target_index: usize,
     target: Target,
     opts: SimOptions,
-    world: World,
+    /// The world and which obstacle each current reading came from: one value, so that a
+    /// planner's oracle can tell both.
+    sensed: Sensed,
     dynamics: Box<dyn Dynamics>,
     sensor: RangeSensor,
     rng: ChaCha8Rng,
@@ -138,12 +140,27 @@ pub struct Sim {
     energy: f64,
     termination: Option<Termination>,
     ranges: Vec<RangeReading>,
-    /// Obstacle index each returned reading came from, in beam order.
-    sources: Vec<Option<usize>>,
     est_pose: Pose2,
     /// Commands issued but not all applied yet (with `vehicle.command_latency_s`), oldest
     /// first.
     issued: std::collections::VecDeque<f64>,
+}
+
+/// The world and the obstacle each of the current readings returned from (scenario
+/// order, in beam order; `None` for no return).
+struct Sensed {
+    world: World,
+    sources: Vec<Option<usize>>,
+}
+
+impl WorldOracle for Sensed {
+    fn shapes_at(&self, t: f64, out: &mut Vec<Shape>) {
+        self.world.shapes_at(t, out);
+    }
+
+    fn range_sources(&self) -> Option<&[Option<usize>]> {
+        Some(&self.sources)
+    }
 }
 
 /// Builds the dynamics model of `kind` for a scenario.
@@ -189,7 +206,10 @@ impl Sim {
             target_index,
             target,
             opts: *opts,
-            world: World::new(scenario.workspace, &scenario.obstacles),
+            sensed: Sensed {
+                world: World::new(scenario.workspace, &scenario.obstacles),
+                sources: Vec::with_capacity(scenario.sensors.beams.len()),
+            },
             dynamics,
             sensor: RangeSensor::new(scenario.sensors.clone(), opts.sensor_noise),
             rng: ChaCha8Rng::seed_from_u64(opts.seed),
@@ -197,7 +217,6 @@ impl Sim {
             energy: 0.0,
             termination: None,
             ranges: Vec::with_capacity(scenario.sensors.beams.len()),
-            sources: Vec::with_capacity(scenario.sensors.beams.len()),
             est_pose: scenario.start.pose(),
             issued: std::collections::VecDeque::new(),
         };
@@ -215,7 +234,7 @@ impl Sim {
         self.energy = 0.0;
         self.termination = None;
         self.issued.clear();
-        self.world.set_time(0.0);
+        self.sensed.world.set_time(0.0);
         self.sense();
     }
 
@@ -233,12 +252,13 @@ impl Sim {
 
     /// Switches the world's grid broad phase (default on); results are identical.
     pub fn set_broadphase(&mut self, on: bool) {
-        self.world.set_broadphase(on);
+        self.sensed.world.set_broadphase(on);
     }
 
     fn sense(&mut self) {
         let pose = self.dynamics.state().pose();
-        self.sensor.read(&self.world, &pose, &mut self.rng, &mut self.ranges, &mut self.sources);
+        let Sensed { world, sources } = &mut self.sensed;
+        self.sensor.read(world, &pose, &mut self.rng, &mut self.ranges, sources);
         self.est_pose = self.sensor.estimate_pose(&pose, &mut self.rng);
     }
 
@@ -306,7 +326,7 @@ impl Sim {
     /// For each reading of [`Sim::ranges`], the index (scenario order) of the obstacle it
     /// came from; `None` where the reading is no return.
     pub fn range_sources(&self) -> &[Option<usize>] {
-        &self.sources
+        &self.sensed.sources
     }
 
     /// Beam geometry (body frame).
@@ -336,7 +356,7 @@ impl Sim {
 
     /// The world at the current time.
     pub fn world(&self) -> &World {
-        &self.world
+        &self.sensed.world
     }
 
     /// The scenario.
@@ -369,7 +389,7 @@ impl Sim {
             r_min: v.r_min,
             r_max: v.r_max,
             dt: v.dt,
-            oracle: Some(&self.world),
+            oracle: Some(&self.sensed),
         }
     }
 
@@ -386,9 +406,9 @@ impl Sim {
         let e = self.actuate(r);
         self.energy += e;
         self.step += 1;
-        self.world.set_time(self.time());
+        self.sensed.world.set_time(self.time());
         let p = self.dynamics.state().pose().position();
-        self.termination = if self.world.disc_contact(p, v.body_radius).is_some() {
+        self.termination = if self.sensed.world.disc_contact(p, v.body_radius).is_some() {
             Some(Termination::Collision)
         } else if !self.scenario.workspace.contains(p) {
             Some(Termination::Exit)
