@@ -39,3 +39,44 @@ fn quiet_prints_no_progress() {
     assert!(ok, "{err}");
     assert!(!err.contains("episodes"), "{err}");
 }
+
+#[test]
+fn simulate_as_eval_replays_the_episode_of_an_eval_row() {
+    let out = std::env::temp_dir().join(format!("trinav-eval-cli-replay-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let o = Command::new(BIN)
+        .args(["eval", "--methods", "mpc", "--suite", "paper", "--sizes", "5", "--levels", "high"])
+        .args(["--layouts", "3", "--targets", "2", "--quiet", "--out", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("episodes.csv")).unwrap();
+    let _ = std::fs::remove_dir_all(&out);
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 6);
+    let mut differs = false;
+    for row in &rows {
+        let sim = |extra: &[&str]| {
+            let o = Command::new(BIN)
+                .args(["simulate", "--suite", "paper", "--size", "5", "--level", "high", "--planner", "mpc"])
+                .args(["--seed", row[col("layout_seed")], "--target", row[col("target")], "--json"])
+                .args(extra)
+                .output()
+                .unwrap();
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+        };
+        let v = sim(&["--as-eval"]);
+        assert_eq!(v["termination"], row[col("outcome")], "{row:?}");
+        assert_eq!(v["steps"].as_u64().unwrap().to_string(), row[col("steps")], "{row:?}");
+        let path: f64 = row[col("path_length")].parse().unwrap();
+        assert_eq!(v["path_length_m"].as_f64().unwrap(), path, "{row:?}");
+        differs |= sim(&[])["path_length_m"].as_f64().unwrap() != path;
+    }
+    assert!(differs, "without --as-eval the noise is --seed's, and some episode shows it");
+    let o = Command::new(BIN).args(["simulate", "--lab", "--as-eval"]).output().unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--as-eval needs"));
+}

@@ -16,8 +16,13 @@ pub struct Args {
     #[command(flatten)]
     pub world: super::world::WorldArgs,
     /// Sensor-noise seed (default: --seed).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "as_eval")]
     pub noise_seed: Option<u64>,
+    /// Draw the sensor noise `trinav eval` draws for this instance (the suite cell, layout
+    /// --seed and --target; or the scenario file's first repeat), so the episode is the
+    /// one of its `episodes.csv` row, to trace it.
+    #[arg(long)]
+    pub as_eval: bool,
     /// Target index in the scenario.
     #[arg(long, default_value_t = 0)]
     pub target: usize,
@@ -55,10 +60,24 @@ pub fn make_planner(name: &str, scenario: &Scenario, _seed: u64) -> anyhow::Resu
     registry.make(name, scenario)
 }
 
+/// The simulator seed `trinav eval` uses for the instance these arguments name.
+fn eval_seed(args: &Args) -> anyhow::Result<u64> {
+    use trinav_eval::runner::{Instance, World};
+    let w = &args.world;
+    let inst = if let Some(suite) = w.suite {
+        Instance::suite(suite, w.size, w.level, w.seed, args.target)
+    } else if let Some(p) = &w.scenario {
+        Instance { world: World::File { scenario: p.display().to_string(), repeat: 0 }, target: args.target }
+    } else {
+        anyhow::bail!("--as-eval needs a world that `trinav eval` flies: --suite NAME or --scenario FILE");
+    };
+    Ok(inst.sim_seed())
+}
+
 /// Runs the subcommand.
 pub fn run(args: Args) -> anyhow::Result<()> {
     let sc = args.world.load()?;
-    let seed = args.noise_seed.unwrap_or(args.world.seed);
+    let seed = if args.as_eval { eval_seed(&args)? } else { args.noise_seed.unwrap_or(args.world.seed) };
     let opts = SimOptions { dynamics: args.dynamics, sensor_noise: args.noise.is_on(), seed };
     let mut sim = Sim::new(&sc, args.target, &opts)?;
     let mut planner = make_planner(&args.planner, &sc, seed)?;
