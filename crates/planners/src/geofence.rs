@@ -88,8 +88,10 @@ pub struct Geofence<P: Planner> {
     toward: GoalPlanner,
     overrides: usize,
     last_was_override: bool,
-    /// The last command sent, taken as the current yaw rate of the prediction.
-    last_command: f64,
+    /// The vehicle's yaw rate now as the prediction's lag model has it, advanced after
+    /// every command sent: the rate lags the command, and a prediction that started from
+    /// the last command would turn sooner than the vehicle can.
+    rate: f64,
 }
 
 impl<P: Planner> Geofence<P> {
@@ -119,16 +121,7 @@ impl<P: Planner> Geofence<P> {
             y_max: workspace.y_max - m,
         };
         let toward = GoalPlanner::new(GoalPlannerConfig { gain: cfg.gain })?;
-        Ok(Self {
-            cfg,
-            area,
-            inner,
-            workspace,
-            toward,
-            overrides: 0,
-            last_was_override: false,
-            last_command: 0.0,
-        })
+        Ok(Self { cfg, area, inner, workspace, toward, overrides: 0, last_was_override: false, rate: 0.0 })
     }
 
     /// The wrapped planner.
@@ -146,11 +139,11 @@ impl<P: Planner> Geofence<P> {
         self.overrides
     }
 
-    /// The prediction model: the current state (yaw rate taken as the last command's),
+    /// The prediction model: the current state (with the yaw rate the lag model gives),
     /// the yaw lag, and the number of look-ahead steps.
     fn model(&self, input: &PlannerInput<'_>) -> (UnicycleState, YawLag, usize) {
         let p = input.pose;
-        let s = UnicycleState { x: p.x, y: p.y, yaw: p.yaw, r: self.last_command };
+        let s = UnicycleState { x: p.x, y: p.y, yaw: p.yaw, r: self.rate };
         let steps = (self.cfg.lookahead_s / input.dt).ceil().max(1.0) as usize;
         (s, YawLag::new(self.cfg.yaw_lag_s, input.dt), steps)
     }
@@ -203,7 +196,7 @@ impl<P: Planner> Planner for Geofence<P> {
     fn reset(&mut self) {
         self.overrides = 0;
         self.last_was_override = false;
-        self.last_command = 0.0;
+        self.rate = 0.0;
         self.inner.reset();
     }
 
@@ -228,7 +221,10 @@ impl<P: Planner> Planner for Geofence<P> {
             self.last_was_override = true;
             pick
         };
-        self.last_command = out;
+        if out.is_finite() {
+            let lag = YawLag::new(self.cfg.yaw_lag_s, input.dt);
+            self.rate = lag.a * self.rate + (1.0 - lag.a) * out.clamp(input.r_min, input.r_max);
+        }
         out
     }
 }

@@ -116,8 +116,10 @@ pub struct SafetyFilter {
     near: Vec<(Vec2, f64)>,
     overrides: usize,
     last_was_override: bool,
-    /// The last command sent, taken as the current yaw rate of the prediction.
-    last_command: f64,
+    /// The vehicle's yaw rate now as the prediction's lag model has it, advanced after
+    /// every command sent: the rate lags the command, and a prediction that started from
+    /// the last command would turn sooner than the vehicle can.
+    rate: f64,
 }
 
 impl SafetyFilter {
@@ -130,7 +132,7 @@ impl SafetyFilter {
             near: Vec::with_capacity(cfg.memory.max_points + 8),
             overrides: 0,
             last_was_override: false,
-            last_command: 0.0,
+            rate: 0.0,
         })
     }
 
@@ -155,7 +157,7 @@ impl SafetyFilter {
         self.near.clear();
         self.overrides = 0;
         self.last_was_override = false;
-        self.last_command = 0.0;
+        self.rate = 0.0;
     }
 
     /// The command to send for this step, given the command `r` proposed for it and the
@@ -177,7 +179,10 @@ impl SafetyFilter {
             self.last_was_override = true;
             self.override_command(input, r)
         };
-        self.last_command = out;
+        if out.is_finite() {
+            let lag = YawLag::new(self.cfg.yaw_lag_s, input.dt);
+            self.rate = lag.a * self.rate + (1.0 - lag.a) * out.clamp(input.r_min, input.r_max);
+        }
         out
     }
 
@@ -253,7 +258,7 @@ impl SafetyFilter {
         let capture2 = self.cfg.capture_m * self.cfg.capture_m;
         let reached =
             |s: &UnicycleState| (s.x - input.target.x).powi(2) + (s.y - input.target.y).powi(2) <= capture2;
-        let mut s0 = UnicycleState { x: p.x, y: p.y, yaw: p.yaw, r: self.last_command };
+        let mut s0 = UnicycleState { x: p.x, y: p.y, yaw: p.yaw, r: self.rate };
         s0.step(first, input.speed, input.dt, lag);
         let start = self.nearest(s0.x, s0.y, input.dt);
         if reached(&s0) {
@@ -431,7 +436,7 @@ mod tests {
         let r = s.plan(&inp);
         assert!(s.last_was_override(), "holding straight at a return 0.6 m ahead was let through");
         assert!(r.abs() < 1.0, "a full turn {r} where a smaller one is safe");
-        s.filter.last_command = 0.0;
+        s.filter.rate = 0.0;
         assert!(s.filter.escape_clearance(&inp, r) >= 0.2);
         for i in 0..21 {
             let c = -1.0 + 0.1 * i as f64;

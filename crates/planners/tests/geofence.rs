@@ -36,12 +36,12 @@ fn a_planner_that_would_leave_is_kept_inside() {
     let sc = Scenario::from_toml_str(BEHIND).unwrap();
     // Alone, the straight flyer leaves through the +x edge.
     assert_eq!(fly(&sc, &mut ConstantPlanner(0.0)).0, Termination::Exit);
-    // Fenced, it turns back before every edge it meets for the whole 512 steps (it bounces
-    // between them: the fence keeps it in, it does not fly to the target), and its body
+    // Fenced, it turns back before every edge it meets (it bounces between them until the
+    // step limit, or until a bounce happens to cross the target's disc), and its body
     // (0.07 m) never reaches an edge.
     let mut fenced = Geofence::new(GeofenceConfig::default(), rect(&sc), ConstantPlanner(0.0)).unwrap();
     let (term, depth) = fly(&sc, &mut fenced);
-    assert_eq!(term, Termination::Timeout);
+    assert!(matches!(term, Termination::Timeout | Termination::Success), "{term:?}");
     assert!(depth > 0.07, "came within {depth} m of the edge");
     assert!(fenced.overrides() > 0);
     // A blind goal seeker flown at a target just inside a corner, from a start heading
@@ -110,4 +110,44 @@ fn a_target_next_to_the_edge_is_still_reached_head_on() {
     let (term, _) = fly(&sc, &mut fenced);
     assert_eq!(term, Termination::Success);
     assert_eq!(fenced.overrides(), 0);
+}
+
+/// Three steps full left, three full right, and so on: the command keeps reversing before
+/// the lagged yaw rate has caught up with it.
+struct Zigzag;
+impl Planner for Zigzag {
+    fn name(&self) -> String {
+        "zigzag".into()
+    }
+    fn plan(&mut self, input: &trinav_core::PlannerInput<'_>) -> f64 {
+        if (input.step / 3) % 2 == 0 {
+            1.0
+        } else {
+            -1.0
+        }
+    }
+}
+
+#[test]
+fn the_fence_keeps_its_margin_against_commands_the_yaw_rate_lags_behind() {
+    // Starts 0.5-0.8 m from the +x edge, from which a turn still keeps the margin: every
+    // inner planner is held at the fence's margin (0.15 m), not merely inside. The fence
+    // predicts from the rate the lag leaves the vehicle with, not from its last command,
+    // which after a reversal the vehicle is still far from.
+    for (x, yaw) in [(1.8, 0.3), (1.7, -0.3), (2.0, 0.5), (1.5, 0.0)] {
+        let sc = Scenario::from_toml_str(&format!(
+            "name = \"edge\"\nworkspace = {{ x_min = -2.5, x_max = 2.5, y_min = -2.5, y_max = 2.5 }}\n\
+             start = {{ x = {x}, y = 0.0, yaw = {yaw} }}\ntargets = [{{ x = -2.0, y = -2.0 }}]\n"
+        ))
+        .unwrap();
+        let inner: [Box<dyn Planner>; 3] =
+            [Box::new(ConstantPlanner(1.0)), Box::new(ConstantPlanner(-1.0)), Box::new(Zigzag)];
+        for p in inner {
+            let name = p.name();
+            let mut fenced = Geofence::new(GeofenceConfig::default(), rect(&sc), p).unwrap();
+            let (term, depth) = fly(&sc, &mut fenced);
+            assert_ne!(term, Termination::Exit, "{name} from x {x}, yaw {yaw}");
+            assert!(depth > 0.145, "{name} from x {x}, yaw {yaw}: came within {depth} m of the edge");
+        }
+    }
 }
