@@ -120,7 +120,7 @@ impl Planner for Zigzag {
         "zigzag".into()
     }
     fn plan(&mut self, input: &trinav_core::PlannerInput<'_>) -> f64 {
-        if (input.step / 3) % 2 == 0 {
+        if (input.step / 3).is_multiple_of(2) {
             1.0
         } else {
             -1.0

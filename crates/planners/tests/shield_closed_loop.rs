@@ -12,7 +12,7 @@ impl Planner for Zigzag {
         format!("zigzag every {} steps", self.0)
     }
     fn plan(&mut self, input: &PlannerInput<'_>) -> f64 {
-        if (input.step / self.0) % 2 == 0 {
+        if (input.step / self.0).is_multiple_of(2) {
             1.0
         } else {
             -1.0
