@@ -209,14 +209,20 @@ impl<P: Planner> Planner for Geofence<P> {
             r
         } else {
             // The inner command would leave no way to stay inside: the first of "toward
-            // the target", "full left", "full right" that does, else the deepest.
-            let scored =
-                [self.toward.plan(input), input.r_max, input.r_min].map(|c| (c, self.escape_depth(input, c)));
+            // the target", "full left", "full right" that does; else "toward the target" if
+            // it gets there inside (a target in a corner leaves no turn out once the
+            // vehicle heads for it); else the deepest.
+            let toward = self.toward.plan(input);
+            let scored = [toward, input.r_max, input.r_min].map(|c| (c, self.escape_depth(input, c)));
             let pick = scored
                 .iter()
                 .find(|(_, d)| *d >= 0.0)
-                .or_else(|| scored.iter().min_by(|a, b| b.1.total_cmp(&a.1))) // deepest; ties: the first
-                .map_or(scored[0].0, |(c, _)| *c);
+                .map(|(c, _)| *c)
+                .or_else(|| self.reaches_target(input, toward).then_some(toward))
+                .unwrap_or_else(|| {
+                    // deepest; ties: the first
+                    scored.iter().min_by(|a, b| b.1.total_cmp(&a.1)).map_or(toward, |(c, _)| *c)
+                });
             self.overrides += 1;
             self.last_was_override = true;
             pick

@@ -151,3 +151,19 @@ fn the_fence_keeps_its_margin_against_commands_the_yaw_rate_lags_behind() {
         }
     }
 }
+
+#[test]
+fn heading_for_a_target_in_a_corner_the_fence_keeps_to_it_rather_than_turn_out() {
+    // 0.65 m from a target 0.375 m inside both edges of a corner, heading straight at it:
+    // no full turn keeps the margin any more, but flying on reaches the target inside. An
+    // inner planner that turns away at full rate is overridden toward the target.
+    let sc = Scenario::from_toml_str(
+        "name = \"corner\"\nworkspace = { x_min = -2.5, x_max = 2.5, y_min = -2.5, y_max = 2.5 }\n\
+         start = { x = 1.716, y = -1.6, yaw = -0.89 }\ntargets = [{ x = 2.125, y = -2.109 }]\n",
+    )
+    .unwrap();
+    assert_eq!(fly(&sc, &mut ConstantPlanner(-1.0)).0, Termination::Exit, "alone it turns out");
+    let mut fenced = Geofence::new(GeofenceConfig::default(), rect(&sc), ConstantPlanner(-1.0)).unwrap();
+    assert_eq!(fly(&sc, &mut fenced).0, Termination::Success);
+    assert!(fenced.overrides() > 0);
+}
