@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Experiment: does `ppo-trinav` do better on the calibrated suite when its paper-suite
 # training worlds come from `paper` (a field per level) instead of `paper-v1`? Trains the
-# trinav preset as shipped (worlds over paper-v1) and with
+# trinav recipe as it was then (74 inputs, the oracle teacher, imitation falling to 0 at
+# half the run: trinav-avoid with configs/exp/trinav-avoid-teacher-oracle-mix.toml and
+# configs/exp/ppo-imitate.toml, worlds over paper-v1) and the same with
 # configs/exp/trinav-on-calibrated-suite.toml (over paper; nothing else differs), seeds
 # 1-4, 1M steps each, then flies every seed's last checkpoint (what train-shipped.sh
 # selects from) on the validation layouts (1000-1047 x 4 targets, six congested cells) of
@@ -19,14 +21,14 @@ for v in shipped calibrated; do
   for s in 1 2 3 4; do
     dir="$out/$v-s$s"
     [ -f "$dir/checkpoints/last/model.safetensors" ] && continue
-    env=()
+    env=(--env-config configs/exp/trinav-avoid-teacher-oracle-mix.toml)
     [ "$v" = calibrated ] && env=(--env-config configs/exp/trinav-on-calibrated-suite.toml)
     jobs+=("$dir ${env[*]:-}")
   done
 done
 run() {
   local dir=$1; shift
-  RAYON_NUM_THREADS=1 "$bin" train --preset trinav "$@" --seed "${dir##*-s}" --out "$dir" --no-progress \
+  RAYON_NUM_THREADS=1 "$bin" train --preset trinav-avoid --config configs/exp/ppo-imitate.toml "$@" --seed "${dir##*-s}" --out "$dir" --no-progress \
     > "$dir.log" 2>&1
 }
 i=0

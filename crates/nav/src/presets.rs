@@ -54,7 +54,8 @@
 
 use crate::config::{NavEnvConfig, WorldDistribution};
 use crate::reward::RewardConfig;
-use crate::teacher::TeacherConfig;
+use crate::state::MemoryRanges;
+use crate::teacher::{TeacherConfig, TeacherKnowledge};
 use trinav_grid::GridConfig;
 use trinav_planners::SShapeConfig;
 use trinav_ppo::PpoConfig;
@@ -111,6 +112,14 @@ pub fn imitation_ppo() -> PpoConfig {
 /// "Holding straight when nothing is seen").
 pub fn dagger_ppo() -> PpoConfig {
     PpoConfig { anchor_coef: 1.0, ..imitation_ppo() }
+}
+
+/// `trinav`'s PPO: the imitation term at weight 1 falling to 0 over the whole run (not
+/// half: with remembered ranges in the state, the PPO half of the usual schedule lost the
+/// rooms, docs/training.md "Remembered ranges as an input") and the hold anchors at
+/// weight 1 (without them the memory policies weave with nothing seen).
+pub fn trinav_ppo() -> PpoConfig {
+    PpoConfig { bc_coef: 1.0, bc_anneal_frac: 1.0, anchor_coef: 1.0, ..PpoConfig::paper() }
 }
 
 /// The `-mix` presets' PPO: the paper's settings plus the same anchor term. (With
@@ -196,6 +205,14 @@ pub fn preset(name: &str) -> Option<Preset> {
         // over the families").
         env.world = WorldDistribution::Mix { suites: TRINAV_SUITES.to_vec(), cells };
     }
+    if name == "trinav" {
+        // The best-effort policy also remembers: 16 ranges to the nearest return of the last
+        // 20 s around it (the shield's memory, as inputs), and imitates a teacher that knows
+        // only the obstacles its beams have returned, which that memory lets it follow
+        // (docs/training.md, "Remembered ranges as an input").
+        env.memory_ranges = Some(MemoryRanges::default());
+        env.teacher = Some(TeacherConfig { knows: TeacherKnowledge::Seen, ..TeacherConfig::default() });
+    }
     if name == "trinav-lab" {
         // The paper's real-world setting: "the policy was trained from scratch to adapt to
         // the real-world setting". Random layouts of its 1.63 x 2.0 m room (walls seen by the
@@ -219,6 +236,8 @@ pub fn preset(name: &str) -> Option<Preset> {
             dagger_ppo()
         } else if name.ends_with("-mix") {
             nomap_mix_ppo()
+        } else if name == "trinav" {
+            trinav_ppo()
         } else if imitates {
             imitation_ppo()
         } else {
@@ -266,7 +285,8 @@ mod tests {
         avoid.map_with_ranges = false;
         assert_eq!(avoid, std.env);
         // The -dagger presets are their paper variant plus the teacher and the imitation
-        // term, trained over the families; trinav is trinav-avoid plus the same.
+        // term, trained over the families; trinav is trinav-avoid plus the same, with the
+        // seen teacher and remembered ranges.
         for (dagger, paper) in [
             ("paper-standard-dagger", "paper-standard"),
             ("paper-enhanced-dagger", "paper-enhanced"),
@@ -274,14 +294,21 @@ mod tests {
         ] {
             let (d, p) = (preset(dagger).unwrap(), preset(paper).unwrap());
             let mut env = d.env.clone();
-            assert_eq!(env.teacher.take(), Some(TeacherConfig::default()), "{dagger}");
+            let knows = if dagger == "trinav" { TeacherKnowledge::Seen } else { TeacherKnowledge::Oracle };
+            assert_eq!(
+                env.teacher.take(),
+                Some(TeacherConfig { knows, ..TeacherConfig::default() }),
+                "{dagger}"
+            );
+            let memory = (dagger == "trinav").then(MemoryRanges::default);
+            assert_eq!(env.memory_ranges.take(), memory, "{dagger}");
             let WorldDistribution::Mix { suites, cells } = &env.world else {
                 panic!("{dagger} trains over the mix of worlds")
             };
             assert_eq!(suites.as_slice(), TRINAV_SUITES.as_slice(), "{dagger}");
             env.world = WorldDistribution::Suite { suite: Suite::Dense, cells: cells.clone() };
             assert_eq!(env, p.env, "{dagger}");
-            let ppo = if dagger == "trinav" { imitation_ppo() } else { dagger_ppo() };
+            let ppo = if dagger == "trinav" { trinav_ppo() } else { dagger_ppo() };
             assert_eq!(d.ppo, ppo, "{dagger}");
             assert_eq!(d.execution_sshape, p.execution_sshape);
         }
