@@ -218,8 +218,8 @@ pub fn preset(name: &str) -> Option<Preset> {
         // the real-world setting". Random layouts of its 1.63 x 2.0 m room (walls seen by the
         // beams, 0.3 m/s), trinav-avoid's state changes on the paper's 2 x 2 m grid (the room
         // is 2 m long), and the flight's imperfections: Multi-ranger dropouts and Flow-deck
-        // pose noise. It imitates the oracle as `trinav` does (docs/flight.md, "The lab
-        // policy").
+        // pose noise. It imitates the oracle, the weight falling to 0 at half the run
+        // (docs/flight.md, "The lab policy").
         env.world = WorldDistribution::Lab;
         env.grid.target_sigma_cells = Some(AVOID_TARGET_SIGMA_CELLS);
         env.signed_bearing = true;
