@@ -131,8 +131,9 @@ install "$p" "$(head -1 "$out/validation-$p/ranking.txt")"
 # paper-enhanced-dagger (the paper's map actor and state with the imitation term and the
 # hold anchors; the two train identically, a given seed gives the same weights, and the
 # enhanced one flies with S-shape), paper-nomap-mix and paper-nomap-sshape-mix (the
-# paper's no-map variants, plain PPO with the hold anchors) and trinav (ppo-trinav, with
-# the imitation term). Seeds 1-4; the last
+# paper's no-map variants, plain PPO with the hold anchors) and trinav (ppo-trinav:
+# remembered ranges, a teacher that knows what the beams returned, the imitation term over
+# the whole run and the hold anchors). Seeds 1-4; the last
 # checkpoint of each seed first flies the four reaction checks (its actor alone); those
 # passing the most of them fly the validation layouts (1000-1047 x 4 targets, six
 # congested cells) of the calibrated suite's first fit (paper-v1) and of the forest, walls, arena and
