@@ -17,7 +17,9 @@ methods=(
   ppo-trinav+shield ppo-trinav+shield+fence ppo-trinav+shield:configs/shield/movers.toml+fence
   ppo-standard-dagger+shield ppo-enhanced-dagger+shield
   ppo-standard-dagger+shield+fence ppo-enhanced-dagger+shield+fence
-  mpc dwa mpc+shield dwa+shield mpc+shield+fence dwa+shield+fence goal+shield oracle oracle-seen
+  mpc dwa mpc+shield dwa+shield mpc+shield+fence dwa+shield+fence
+  mpc+shield:configs/shield/movers.toml+fence dwa+shield:configs/shield/movers.toml+fence
+  goal+shield oracle oracle-seen
 )
 "$bin" eval --suite "$suite" --sizes 5,20 --levels low,moderate,high --layouts 96 \
   --methods "$(IFS=,; echo "${methods[*]}")" --out "$out" --quiet > /dev/null
