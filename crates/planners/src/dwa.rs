@@ -142,7 +142,7 @@ impl Planner for Dwa {
         let dt = input.dt;
         let lag = YawLag::new(cfg.yaw_time_constant_s, dt);
         let r0 = self.r_est;
-        let (w_lo, w_hi) = (lag.a * r0 + (1.0 - lag.a) * r_min, lag.a * r0 + (1.0 - lag.a) * r_max);
+        let (w_lo, w_hi) = (lag.rate_after(r0, r_min), lag.rate_after(r0, r_max));
         let steps = ((cfg.horizon_s / dt).round() as usize).max(1);
         let d0 = (input.target - input.pose.position()).norm();
         let span = (r_max - r_min).max(1e-9);
@@ -181,7 +181,7 @@ impl Planner for Dwa {
             }
         }
         let cmd = best.map_or(safest.1, |(_, c)| c).clamp(r_min, r_max);
-        self.r_est = lag.a * self.r_est + (1.0 - lag.a) * cmd;
+        self.r_est = lag.rate_after(self.r_est, cmd);
         cmd
     }
 }

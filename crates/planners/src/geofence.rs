@@ -229,7 +229,7 @@ impl<P: Planner> Planner for Geofence<P> {
         };
         if out.is_finite() {
             let lag = YawLag::new(self.cfg.yaw_lag_s, input.dt);
-            self.rate = lag.a * self.rate + (1.0 - lag.a) * out.clamp(input.r_min, input.r_max);
+            self.rate = lag.rate_after(self.rate, out.clamp(input.r_min, input.r_max));
         }
         out
     }

@@ -538,7 +538,7 @@ impl Mpc {
         };
         let cmd = cmd.clamp(r_min, r_max);
         let lag = YawLag::new(self.cfg.yaw_time_constant_s, input.dt);
-        self.r_est = lag.a * self.r_est + (1.0 - lag.a) * cmd;
+        self.r_est = lag.rate_after(self.r_est, cmd);
         self.u_prev = cmd;
         self.stats = stats;
         cmd

@@ -284,7 +284,7 @@ impl Oracle {
     pub fn commit(&mut self, cmd: f64, dt: f64) {
         let lag = YawLag::new(self.cfg.yaw_time_constant_s, dt);
         self.r_prev = cmd;
-        self.r_est = lag.a * self.r_est + (1.0 - lag.a) * cmd;
+        self.r_est = lag.rate_after(self.r_est, cmd);
     }
 }
 

@@ -39,6 +39,11 @@ impl YawLag {
             Self { a, k: tau * (1.0 - a) }
         }
     }
+
+    /// The yaw rate one period after rate `r0` with command `c` held: `a r0 + (1 - a) c`.
+    pub fn rate_after(&self, r0: f64, c: f64) -> f64 {
+        self.a * r0 + (1.0 - self.a) * c
+    }
 }
 
 impl UnicycleState {
@@ -50,7 +55,7 @@ impl UnicycleState {
         self.x += v * dt * co;
         self.y += v * dt * s;
         self.yaw += dyaw;
-        self.r = lag.a * self.r + (1.0 - lag.a) * c;
+        self.r = lag.rate_after(self.r, c);
     }
 }
 
