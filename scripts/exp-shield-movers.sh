@@ -26,11 +26,8 @@ for s in "${settings[@]}"; do
   printf 'mover_speed_mps = %s\nmover_cap_s = %s\n' "$v" "$cap" > "$f"
   methods+=",ppo-trinav+shield:$f$fence"
 done
-for suite in paper forest walls arena traffic; do
-  "$bin" eval --suite "$suite" --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
-    --methods "$methods" --out "$out/validation-$suite" --quiet > /dev/null
-done
 echo "validation success % (paper forest walls arena traffic, mean)"
-"$(dirname "$0")/lib/suite-table.sh" "$out/validation" paper forest walls arena traffic | sort -k8,8nr
+"$(dirname "$0")/lib/fly-validation.sh" "$bin" "$methods" "$out/validation" paper forest walls arena traffic |
+  sort -k8,8nr
 echo "paper 20 x 20 high: success %, collisions with movers"
 awk -F, 'NR > 1 && $2 == 20 && $3 == "high" { printf "%s %.1f %s\n", $1, 100 * $6, $23 }' "$out/validation-paper/summary.csv"

@@ -32,12 +32,9 @@ for s in "${settings[@]}"; do
     "$cl" "$la" "$mem" "$ret" > "$f"
   methods+=",ppo-trinav+shield:$f"
 done
-for suite in "${suites[@]}"; do
-  "$bin" eval --suite "$suite" --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
-    --methods "$methods" --out "$out/validation-$suite" --restart --quiet > /dev/null
-done
 echo "validation success % (${suites[*]}, mean)"
-"$(dirname "$0")/lib/suite-table.sh" "$out/validation" "${suites[@]}" | sort -k8,8nr
+"$(dirname "$0")/lib/fly-validation.sh" --restart "$bin" "$methods" "$out/validation" "${suites[@]}" |
+  sort -k8,8nr
 "$bin" eval --suite paper-v1 --sizes 5,20 --levels low,moderate,high --layouts 96 \
   --methods ppo-trinav+shield,goal+shield,ppo-trinav+shield+fence --out "$out/test-paper" --restart --quiet > /dev/null
 for f in forest walls arena traffic mixed; do

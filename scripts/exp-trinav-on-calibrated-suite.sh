@@ -43,9 +43,5 @@ methods=""
 for v in shipped calibrated; do
   for s in 1 2 3 4; do methods+="${methods:+,}policy:$out/$v-s$s/checkpoints/last"; done
 done
-for suite in paper forest walls arena traffic; do
-  "$bin" eval --suite "$suite" --sizes 5,20 --levels low,moderate,high --first-layout 1000 --layouts 48 \
-    --methods "$methods" --out "$out/validation-$suite" --quiet > /dev/null
-done
 echo "validation success % (paper forest walls arena traffic, mean)"
-"$(dirname "$0")/lib/suite-table.sh" "$out/validation" paper forest walls arena traffic | sort
+"$(dirname "$0")/lib/fly-validation.sh" "$bin" "$methods" "$out/validation" paper forest walls arena traffic | sort
