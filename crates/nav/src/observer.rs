@@ -143,7 +143,7 @@ impl Observer {
 
     /// Writes the history, previous-command and remembered-range inputs into `out` (their
     /// slot at the end).
-    fn write_extras(&self, pose: Pose2, out: &mut [f32]) {
+    fn write_extras(&self, t: f64, pose: Pose2, out: &mut [f32]) {
         let n = self.beams.len();
         for (k, row) in self.ranges_past.iter().enumerate() {
             for (o, r) in out[k * n..(k + 1) * n].iter_mut().zip(row) {
@@ -155,14 +155,22 @@ impl Observer {
         }
         if let Some((cfg, mem)) = &self.memory {
             let at = self.history * n + usize::from(self.previous_command);
-            write_memory_ranges(&mut out[at..at + cfg.sectors], mem.points(), pose, cfg.reach_m, cfg.join_m);
+            let ages = (cfg.age_s > 0.0).then_some((t, cfg.age_s));
+            write_memory_ranges(
+                &mut out[at..at + cfg.inputs()],
+                mem.points(),
+                pose,
+                cfg.reach_m,
+                cfg.join_m,
+                ages,
+            );
         }
     }
 
     fn extras_len(&self) -> usize {
         self.history * self.beams.len()
             + usize::from(self.previous_command)
-            + self.memory.as_ref().map_or(0, |(c, _)| c.sectors)
+            + self.memory.as_ref().map_or(0, |(c, _)| c.inputs())
     }
 
     /// The state's left-right reflection: component `i` of the mirrored state is
@@ -197,8 +205,11 @@ impl Observer {
             map.push((map.len(), -1.0));
         }
         if let Some((c, _)) = &self.memory {
-            let at = map.len();
-            map.extend((0..c.sectors).map(|k| (at + (c.sectors - k) % c.sectors, 1.0)));
+            // The distances, then (with ages) the ages, each block's sectors reversed.
+            for _ in 0..c.inputs() / c.sectors {
+                let at = map.len();
+                map.extend((0..c.sectors).map(|k| (at + (c.sectors - k) % c.sectors, 1.0)));
+            }
         }
         let (source, sign): (Vec<usize>, Vec<f32>) = map.into_iter().unzip();
         debug_assert_eq!(source.len(), self.obs_len());
@@ -320,7 +331,7 @@ impl Observer {
             mem.add(t, pose, &self.beams, ranges);
         }
         let base = out.len() - self.extras_len();
-        self.write_extras(pose, &mut out[base..]);
+        self.write_extras(t, pose, &mut out[base..]);
         if self.history > 0 {
             // t-1 becomes t-2 for the next state.
             let mut oldest = self.ranges_past.pop_back().unwrap_or_default();

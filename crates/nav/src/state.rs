@@ -91,6 +91,12 @@ pub struct MemoryRanges {
     /// joined they read as the surface they came from rather than as points with gaps.
     #[serde(skip_serializing_if = "is_zero_f64")]
     pub join_m: f64,
+    /// Above 0, a second input per sector: the age of the return its distance is to,
+    /// divided by this and capped at 1 (1 also where the sector holds none) (s, range
+    /// [0, 60], default 0: no ages). A post seen again stays young (a return merges into
+    /// a newer one), the trail a mover leaves grows older toward where it came from.
+    #[serde(skip_serializing_if = "is_zero_f64")]
+    pub age_s: f64,
 }
 
 fn is_zero_f64(v: &f64) -> bool {
@@ -109,6 +115,7 @@ impl Default for MemoryRanges {
             merge_distance_m: 0.05,
             max_points: 1024,
             join_m: 0.0,
+            age_s: 0.0,
         }
     }
 }
@@ -125,7 +132,17 @@ impl MemoryRanges {
         check_positive_at_most("memory_ranges.duration_s", self.duration_s, 60.0)?;
         check_positive_at_most("memory_ranges.reach_m", self.reach_m, 20.0)?;
         check_range("memory_ranges.join_m", self.join_m, 0.0, 1.0)?;
+        check_range("memory_ranges.age_s", self.age_s, 0.0, 60.0)?;
         self.hit_memory().validate("memory_ranges")
+    }
+
+    /// How many inputs the memory adds to the state: one per sector, two with ages.
+    pub fn inputs(&self) -> usize {
+        if self.age_s > 0.0 {
+            2 * self.sectors
+        } else {
+            self.sectors
+        }
     }
 
     /// The memory that holds the returns.
@@ -141,21 +158,25 @@ impl MemoryRanges {
 /// Writes the remembered ranges of `points` (world frame) seen from `pose` into `out`
 /// (one value per sector, see [`MemoryRanges`]); with `join_m > 0` the segments between
 /// successive returns of one beam that lie within `join_m` of each other count too
-/// (sampled every [`JOIN_STEP_M`]).
+/// (sampled every [`JOIN_STEP_M`]). With `ages = Some((t, age_s))`, `out` holds twice as
+/// many values: the distances, then per sector the age at time `t` (s) of the return the
+/// distance is to, divided by `age_s` and capped at 1 (a joined segment's samples take the
+/// age of its newer end).
 pub fn write_memory_ranges(
     out: &mut [f32],
     points: &[trinav_planners::HitPoint],
     pose: Pose2,
     reach_m: f64,
     join_m: f64,
+    ages: Option<(f64, f64)>,
 ) {
-    let k = out.len();
+    let k = if ages.is_some() { out.len() / 2 } else { out.len() };
     let width = std::f64::consts::TAU / k as f64;
     // `out` has one slot per sector, at most MAX_SECTORS (validated with the config).
-    let mut best = [reach_m; MAX_SECTORS];
+    let mut best = [(reach_m, f64::NEG_INFINITY); MAX_SECTORS];
     let reach2 = reach_m * reach_m;
     let (sin, cos) = pose.yaw.sin_cos();
-    let mut visit = |px: f64, py: f64| {
+    let mut visit = |px: f64, py: f64, t: f64| {
         let (dx, dy) = (px - pose.x, py - pose.y);
         let d2 = dx * dx + dy * dy;
         if d2 >= reach2 {
@@ -165,15 +186,15 @@ pub fn write_memory_ranges(
         let (bx, by) = (cos * dx + sin * dy, -sin * dx + cos * dy);
         let s = ((by.atan2(bx) / width).round() as i64).rem_euclid(k as i64) as usize;
         let d = d2.sqrt();
-        if d < best[s] {
-            best[s] = d;
+        if d < best[s].0 {
+            best[s] = (d, t);
         }
     };
     // The same beam's previous return, by beam (points are in time order).
     let beams = if join_m > 0.0 { points.iter().map(|h| h.beam + 1).max().unwrap_or(0) } else { 0 };
     let mut last: Vec<Option<trinav_core::Vec2>> = vec![None; beams];
     for h in points {
-        visit(h.p.x, h.p.y);
+        visit(h.p.x, h.p.y, h.t);
         if join_m > 0.0 {
             if let Some(q) = last[h.beam] {
                 let len = (h.p - q).norm();
@@ -181,15 +202,21 @@ pub fn write_memory_ranges(
                     let n = (len / JOIN_STEP_M).ceil() as usize;
                     for i in 1..n {
                         let f = i as f64 / n as f64;
-                        visit(q.x + f * (h.p.x - q.x), q.y + f * (h.p.y - q.y));
+                        visit(q.x + f * (h.p.x - q.x), q.y + f * (h.p.y - q.y), h.t);
                     }
                 }
             }
             last[h.beam] = Some(h.p);
         }
     }
-    for (o, b) in out.iter_mut().zip(&best) {
-        *o = (b / reach_m) as f32;
+    let (dist, age) = out.split_at_mut(k);
+    for (o, b) in dist.iter_mut().zip(&best) {
+        *o = (b.0 / reach_m) as f32;
+    }
+    if let Some((now, age_s)) = ages {
+        for (o, b) in age.iter_mut().zip(&best) {
+            *o = if b.1.is_finite() { ((now - b.1).max(0.0) / age_s).min(1.0) as f32 } else { 1.0 };
+        }
     }
 }
 

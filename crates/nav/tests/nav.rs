@@ -720,15 +720,32 @@ fn remembered_ranges_keep_a_return_in_its_sector_until_it_expires() {
     ];
     let mut sectors = [0.0f32; 16];
     let at_origin = Pose2::new(0.0, 0.0, 0.0);
-    trinav_nav::state::write_memory_ranges(&mut sectors, &pts, at_origin, 2.0, 0.0);
+    trinav_nav::state::write_memory_ranges(&mut sectors, &pts, at_origin, 2.0, 0.0, None);
     assert_eq!((sectors[0], sectors[1] < 1.0, sectors[15] < 1.0), (1.0, true, true));
-    trinav_nav::state::write_memory_ranges(&mut sectors, &pts, at_origin, 2.0, 0.25);
+    trinav_nav::state::write_memory_ranges(&mut sectors, &pts, at_origin, 2.0, 0.25, None);
     assert!((sectors[0] - 0.2).abs() < 1e-3, "joined: {}", sectors[0]);
     let other_beam = [pts[0], HitPoint { beam: 1, ..pts[1] }];
-    trinav_nav::state::write_memory_ranges(&mut sectors, &other_beam, at_origin, 2.0, 0.25);
+    trinav_nav::state::write_memory_ranges(&mut sectors, &other_beam, at_origin, 2.0, 0.25, None);
     assert_eq!(sectors[0], 1.0, "returns of different beams are not joined");
 
+    // With ages: the front return's sector ages with it, a merge with a newer return makes
+    // it young again, and an empty sector reads 1.
+    let aged = MemoryRanges { age_s: 2.0, ..mem };
+    let mut o = trinav_nav::Observer::new(None, &beams, 4.0).unwrap().with_memory_ranges(Some(aged)).unwrap();
+    let mut out = vec![0.0; o.obs_len()];
+    assert_eq!(out.len(), 10 + 32);
+    o.reset(0.0, pose, &[Some(1.0), None, None], target, 10.0, &mut out);
+    assert_eq!((out[26], out[27]), (0.0, 1.0));
+    for k in 1..=5 {
+        o.observe(0.1 * k as f64, pose, &[None, None, None], target, &mut out);
+    }
+    assert!((out[26] - 0.25).abs() < 1e-6, "0.5 s old of 2 s: {}", out[26]);
+    o.observe(0.6, pose, &[Some(1.01), None, None], target, &mut out);
+    assert_eq!(out[26], 0.0, "seen again");
+    assert!(out[27..].iter().all(|&v| v == 1.0));
+
     for (bad, field) in [
+        (MemoryRanges { age_s: 61.0, ..Default::default() }, "memory_ranges.age_s"),
         (MemoryRanges { join_m: 1.5, ..Default::default() }, "memory_ranges.join_m"),
         (MemoryRanges { sectors: 3, ..Default::default() }, "memory_ranges.sectors"),
         (MemoryRanges { duration_s: 0.0, ..Default::default() }, "memory_ranges.duration_s"),
@@ -755,13 +772,13 @@ fn the_mirror_of_a_state_is_the_state_of_the_mirrored_flight() {
             .with_ranges_after_map(true)
             .with_range_history(1)
             .with_previous_command(true, 1.0)
-            .with_memory_ranges(Some(Default::default()))
+            .with_memory_ranges(Some(trinav_nav::state::MemoryRanges { age_s: 2.0, ..Default::default() }))
             .unwrap()
     };
     let (mut a, mut b) = (make(), make());
     let (source, sign) = a.mirror().unwrap();
     let n = a.obs_len();
-    assert_eq!((source.len(), n), (n, 64 + 4 + 6 + 3 + 1 + 16));
+    assert_eq!((source.len(), n), (n, 64 + 4 + 6 + 3 + 1 + 16 + 16));
     let m = trinav_ppo::Mirror { obs_source: source.clone(), obs_sign: sign.clone(), act_sign: vec![-1.0] };
     m.validate(n, 1).unwrap();
     let (mut oa, mut ob) = (vec![0.0; n], vec![0.0; n]);
@@ -796,7 +813,8 @@ fn the_mirror_of_a_state_is_the_state_of_the_mirrored_flight() {
         let mass: f32 = want[..64].iter().sum();
         assert!(gap < 0.1 * mass, "step {k}: grid gap {gap} of mass {mass}");
     }
-    assert!(oa[84..].iter().any(|&v| v < 1.0), "the memory holds the returns");
+    assert!(oa[84..100].iter().any(|&v| v < 1.0), "the memory holds the returns");
+    assert!(oa[100..].iter().any(|&v| v > 0.0 && v < 1.0), "and their ages");
     assert!(oa[..64].iter().any(|&v| v != 0.0), "the grid holds marks");
 }
 
