@@ -23,11 +23,8 @@ methods=ppo-trinav+shield$fence
 for s in "${settings[@]}"; do
   read -r name v cap <<< "$s"
   f="$out/sweep/$name.toml"
-  printf 'mover_speed_mps = %s\nmover_cap_s = %s\n' "$v" "$cap" > "$f"
+  # Returns as points only: the setting its table in docs/planners.md was measured with.
+  printf 'mover_speed_mps = %s\nmover_cap_s = %s\nfixed_wall_span_m = 0\nfixed_wall_extend_m = 0\n' "$v" "$cap" > "$f"
   methods+=",ppo-trinav+shield:$f$fence"
 done
-echo "validation success % (paper forest walls arena traffic, mean)"
-"$(dirname "$0")/lib/fly-validation.sh" "$bin" "$methods" "$out/validation" paper forest walls arena traffic |
-  sort -k8,8nr
-echo "paper 20 x 20 high: success %, collisions with movers"
-awk -F, 'NR > 1 && $2 == 20 && $3 == "high" { printf "%s %.1f %s\n", $1, 100 * $6, $23 }' "$out/validation-paper/summary.csv"
+"$(dirname "$0")/lib/shield-sweep.sh" "$bin" "$methods" "$out"

@@ -28,7 +28,8 @@ methods=ppo-trinav
 for s in "${settings[@]}"; do
   read -r name mem cl la ret <<< "$s"
   f="$out/sweep/$name.toml"
-  printf 'clearance_m = %s\nlookahead_s = %s\n[memory]\nduration_s = %s\nmax_points = %s\nmerge_distance_m = 0.0\n' \
+  # Returns as points only: the setting its table in docs/planners.md was measured with.
+  printf 'clearance_m = %s\nlookahead_s = %s\nfixed_wall_span_m = 0\nfixed_wall_extend_m = 0\n[memory]\nduration_s = %s\nmax_points = %s\nmerge_distance_m = 0.0\n' \
     "$cl" "$la" "$mem" "$ret" > "$f"
   methods+=",ppo-trinav+shield:$f"
 done

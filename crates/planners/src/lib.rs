@@ -20,6 +20,7 @@
 
 pub mod apf;
 pub mod dwa;
+pub mod fixed_returns;
 pub mod geofence;
 pub mod hit_memory;
 pub mod mpc;

@@ -26,6 +26,7 @@
 //! The inner planner runs at every step, so its own state (a grid map, a warm start) keeps
 //! up while the shield overrides it.
 
+use crate::fixed_returns::{FixedReturns, FixedRules};
 use crate::hit_memory::{HitMemory, HitMemoryConfig};
 use crate::unicycle::{UnicycleState, YawLag};
 use serde::{Deserialize, Serialize};
@@ -67,6 +68,25 @@ pub struct ShieldConfig {
     /// The longest the growth goes on (s, in [0, 30], default 2): older returns keep the
     /// clearance of `mover_speed_mps` x `mover_cap_s` on top of `clearance_m`.
     pub mover_cap_s: f64,
+    /// A straight run of one beam's returns across the beam at least this long is a
+    /// wall's: its returns do not grow (with `mover_speed_mps > 0`) and, while the beam
+    /// sweeps it, it is taken to go on (`fixed_wall_extend_m`) (m, in [0, 5], default 0.5;
+    /// 0: no return is taken as a wall). See [`crate::fixed_returns`].
+    pub fixed_wall_span_m: f64,
+    /// With growth on, a return within `fixed_tolerance_m` of one at least this much older
+    /// was seen again in place and does not grow (s, in [0, 20], default 0: off).
+    pub fixed_reobserve_s: f64,
+    /// How far a wall's returns may stray from its run's chord, and a return from its
+    /// sighting again in place (m, in [0, 0.5], default 0.06: three times the range noise).
+    pub fixed_tolerance_m: f64,
+    /// While a beam sweeps a wall (a run as `fixed_wall_span_m` has it, continued this
+    /// step), the wall is taken to go on this far past the beam's newest return, the way
+    /// the run grows (m, in [0, 5], default 1; 0: only returns count). A path bending into
+    /// the wall is then kept off before it meets wall that no beam has returned; when the
+    /// beam runs off the wall's end the run ends and so does the extension. On the
+    /// validation layouts it gains 3.6 points among walls and changes nothing where there
+    /// are none (docs/planners.md, "Walls that go on"). Needs `fixed_wall_span_m > 0`.
+    pub fixed_wall_extend_m: f64,
 }
 
 impl Default for ShieldConfig {
@@ -80,6 +100,10 @@ impl Default for ShieldConfig {
             memory: HitMemoryConfig { duration_s: 20.0, max_points: 1024, merge_distance_m: 0.0 },
             mover_speed_mps: 0.0,
             mover_cap_s: 2.0,
+            fixed_wall_span_m: 0.5,
+            fixed_reobserve_s: 0.0,
+            fixed_tolerance_m: 0.06,
+            fixed_wall_extend_m: 1.0,
         }
     }
 }
@@ -99,9 +123,36 @@ impl ShieldConfig {
         check_positive_at_most("shield.capture_m", self.capture_m, 5.0)?;
         check_range("shield.mover_speed_mps", self.mover_speed_mps, 0.0, 2.0)?;
         check_range("shield.mover_cap_s", self.mover_cap_s, 0.0, 30.0)?;
+        check_range("shield.fixed_wall_span_m", self.fixed_wall_span_m, 0.0, 5.0)?;
+        check_range("shield.fixed_reobserve_s", self.fixed_reobserve_s, 0.0, 20.0)?;
+        check_range("shield.fixed_tolerance_m", self.fixed_tolerance_m, 0.0, 0.5)?;
+        check_range("shield.fixed_wall_extend_m", self.fixed_wall_extend_m, 0.0, 5.0)?;
+        if self.fixed_wall_extend_m > 0.0 && self.fixed_wall_span_m == 0.0 {
+            return Err(ConfigError::new(
+                "shield.fixed_wall_extend_m",
+                "needs shield.fixed_wall_span_m > 0 (the runs that are walls)".to_string(),
+            ));
+        }
         self.memory.validate("shield.memory")
     }
 }
+
+/// The rules `cfg` needs: which returns are fixed only matters to the growth, and the
+/// walls being swept only to the growth and the extension; a rule nothing reads is off.
+fn fixed_rules(cfg: &ShieldConfig) -> FixedRules {
+    let growth = cfg.mover_speed_mps > 0.0;
+    let walls = growth || cfg.fixed_wall_extend_m > 0.0;
+    FixedRules {
+        wall_span_m: if walls { cfg.fixed_wall_span_m } else { 0.0 },
+        reobserve_s: if growth { cfg.fixed_reobserve_s } else { 0.0 },
+        tolerance_m: cfg.fixed_tolerance_m,
+        mark: growth,
+    }
+}
+
+/// Spacing of the points that stand for a wall's extension (m): a quarter of the default
+/// clearance, so the distance to the extension is the distance to the segment within 3 mm.
+const WALL_EXTEND_STEP_M: f64 = 0.05;
 
 /// The shield's filter on its own: it takes a command and the step's input and returns
 /// the command to send (a training environment applies it to a policy's actions, as the
@@ -110,10 +161,12 @@ impl ShieldConfig {
 pub struct SafetyFilter {
     cfg: ShieldConfig,
     memory: HitMemory,
+    /// Which remembered returns do not grow (walls, returns seen again in place).
+    fixed: FixedReturns,
     /// The remembered returns a prediction from the current pose can come within the
     /// clearance of (the rest cannot change any decision, so the rollouts skip them), each
-    /// with its age (s).
-    near: Vec<(Vec2, f64)>,
+    /// with its age and how long it may grow (s; 0 for a fixed return).
+    near: Vec<(Vec2, f64, f64)>,
     overrides: usize,
     last_was_override: bool,
     /// The vehicle's yaw rate now as the prediction's lag model has it, advanced after
@@ -129,6 +182,7 @@ impl SafetyFilter {
         Ok(Self {
             cfg,
             memory: HitMemory::new(cfg.memory).map_err(|e| e.within("shield"))?,
+            fixed: FixedReturns::new(fixed_rules(&cfg)),
             near: Vec::with_capacity(cfg.memory.max_points + 8),
             overrides: 0,
             last_was_override: false,
@@ -154,6 +208,7 @@ impl SafetyFilter {
     /// Forgets every return and the counts; call before each episode.
     pub fn reset(&mut self) {
         self.memory.clear();
+        self.fixed.clear();
         self.near.clear();
         self.overrides = 0;
         self.last_was_override = false;
@@ -164,6 +219,7 @@ impl SafetyFilter {
     /// step's input (its readings are remembered).
     pub fn filter(&mut self, input: &PlannerInput<'_>, r: f64) -> f64 {
         self.memory.update(input);
+        self.fixed.observe(input.t, input.dt, input.pose.yaw, input.beams, self.memory.points());
         self.select_near(input);
         // A non-finite command is passed on as it is: the simulator (or the flight link)
         // refuses it with an error naming the planner, instead of the filter hiding it.
@@ -216,15 +272,15 @@ impl SafetyFilter {
     /// Smallest distance from (x, y) to a remembered return near the vehicle, `ahead` s
     /// from now, less each return's growth (`mover_speed_mps`).
     fn nearest(&self, x: f64, y: f64, ahead: f64) -> f64 {
-        let (v, cap) = (self.cfg.mover_speed_mps, self.cfg.mover_cap_s);
+        let v = self.cfg.mover_speed_mps;
         if v == 0.0 {
             // Fixed returns: one square root, of the smallest squared distance.
-            let d2 = self.near.iter().map(|(o, _)| (x - o.x).powi(2) + (y - o.y).powi(2));
+            let d2 = self.near.iter().map(|(o, _, _)| (x - o.x).powi(2) + (y - o.y).powi(2));
             return d2.fold(f64::INFINITY, f64::min).sqrt();
         }
         self.near
             .iter()
-            .map(|(o, age)| ((x - o.x).powi(2) + (y - o.y).powi(2)).sqrt() - v * (age + ahead).min(cap))
+            .map(|(o, age, cap)| ((x - o.x).powi(2) + (y - o.y).powi(2)).sqrt() - v * (age + ahead).min(*cap))
             .fold(f64::INFINITY, f64::min)
     }
 
@@ -237,14 +293,29 @@ impl SafetyFilter {
         let growth = self.cfg.mover_speed_mps * self.cfg.mover_cap_s;
         let reach = input.speed.abs() * input.dt * (steps + 1.0) + self.cfg.clearance_m + growth + 1e-9;
         let p = input.pose.position();
+        let cap = self.cfg.mover_cap_s;
+        let fixed = &self.fixed;
         self.near.clear();
         self.near.extend(
             self.memory
                 .points()
                 .iter()
                 .filter(|h| (h.p - p).norm2() <= reach * reach)
-                .map(|h| (h.p, (input.t - h.t).max(0.0))),
+                .map(|h| (h.p, (input.t - h.t).max(0.0), if fixed.is_fixed(h) { 0.0 } else { cap })),
         );
+        let extend = self.cfg.fixed_wall_extend_m;
+        if extend > 0.0 {
+            let n = (extend / WALL_EXTEND_STEP_M).ceil() as usize;
+            for (last, dir) in self.fixed.sweeping(input.t) {
+                for k in 1..=n {
+                    let d = (k as f64 * WALL_EXTEND_STEP_M).min(extend);
+                    let q = Vec2::new(last.x + d * dir.x, last.y + d * dir.y);
+                    if (q - p).norm2() <= reach * reach {
+                        self.near.push((q, 0.0, 0.0));
+                    }
+                }
+            }
+        }
     }
 
     /// The clearance `first` leaves: fly it for one period, then the best of holding it, a
@@ -340,6 +411,11 @@ mod tests {
     use crate::test_support::input;
     use trinav_core::{Beam, ConstantPlanner, Pose2, RangeReading};
 
+    /// The shield on its returns alone: no wall rules, no extension.
+    fn points() -> ShieldConfig {
+        ShieldConfig { fixed_wall_span_m: 0.0, fixed_wall_extend_m: 0.0, ..Default::default() }
+    }
+
     /// Readings of the three default beams: front, left, right.
     fn reading(front: RangeReading, left: RangeReading, right: RangeReading) -> Vec<RangeReading> {
         vec![front, left, right]
@@ -361,6 +437,27 @@ mod tests {
             "shield.mover_speed_mps"
         );
         assert_eq!(bad(ShieldConfig { mover_cap_s: f64::NAN, ..Default::default() }), "shield.mover_cap_s");
+        assert_eq!(
+            bad(ShieldConfig { fixed_wall_span_m: 6.0, ..Default::default() }),
+            "shield.fixed_wall_span_m"
+        );
+        assert_eq!(
+            bad(ShieldConfig { fixed_reobserve_s: -1.0, ..Default::default() }),
+            "shield.fixed_reobserve_s"
+        );
+        assert_eq!(
+            bad(ShieldConfig { fixed_tolerance_m: 0.6, ..Default::default() }),
+            "shield.fixed_tolerance_m"
+        );
+        assert_eq!(
+            bad(ShieldConfig { fixed_wall_extend_m: 5.5, ..Default::default() }),
+            "shield.fixed_wall_extend_m"
+        );
+        // The extension needs the runs that are walls.
+        assert_eq!(
+            bad(ShieldConfig { fixed_wall_span_m: 0.0, ..Default::default() }),
+            "shield.fixed_wall_extend_m"
+        );
     }
 
     #[test]
@@ -385,6 +482,39 @@ mod tests {
         assert!(overridden && r != 0.0, "a possibly moving return 1.2 m ahead did not turn it ({r})");
         // With no growth time, the moving return is a fixed one.
         assert_eq!(run(ShieldConfig { mover_cap_s: 0.0, ..moving }), (0.0, false));
+    }
+
+    #[test]
+    fn a_wall_known_fixed_does_not_grow() {
+        // 1.5 s along a wall 0.45 m to the left (a straight run of left-beam returns), then
+        // past its end the inner planner turns left. Grown by 0.5 m/s, the wall's returns
+        // soon need more room than holding straight leaves and the shield turns right; taken
+        // as a wall's once the run is 0.5 m long, they keep 0.2 m and the commands stand.
+        let b = Beam::default_three();
+        let moving = ShieldConfig { mover_speed_mps: 0.5, mover_cap_s: 2.0, ..points() };
+        let walls = ShieldConfig { fixed_wall_span_m: 0.5, ..moving };
+        let run = |cfg: ShieldConfig| {
+            let mut f = SafetyFilter::new(cfg).unwrap();
+            let wall = reading(None, Some(0.45), None);
+            let mut late = 0;
+            for k in 0..=15 {
+                f.filter(&input(0.1 * k as f64, Pose2::new(0.05 * k as f64, 0.0, 0.0), &wall, &b), 0.0);
+                late += usize::from(k >= 11 && f.last_was_override());
+            }
+            let none = reading(None, None, None);
+            let r = f.filter(&input(1.6, Pose2::new(0.8, 0.0, 0.0), &none, &b), 0.5);
+            (late, r)
+        };
+        let (late, r) = run(moving);
+        assert!(late == 5 && r < 0.0, "growing wall: {late} late overrides, sent {r}");
+        assert_eq!(run(walls), (0, 0.5));
+        let rules_off = ShieldConfig {
+            fixed_wall_span_m: 0.0,
+            fixed_reobserve_s: 0.0,
+            fixed_wall_extend_m: 0.0,
+            ..walls
+        };
+        assert_eq!(run(rules_off), run(moving));
     }
 
     #[test]
