@@ -48,13 +48,18 @@ done
 wait
 for v in "$@"; do
   IFS=: read -r p k c <<< "$v"
-  case $p in paper-*) methods=ppo-${p#paper-} ;; trinav-*) methods=ppo-${p#trinav-} ;; esac
+  case $p in paper-*) methods=ppo-${p#paper-} ;; trinav) methods=ppo-trinav ;; trinav-*) methods=ppo-${p#trinav-} ;; esac
   # The presets whose policies fly with S-shape (as their ppo-* method does).
   sfx=""
   case $p in paper-enhanced|paper-nomap-sshape) sfx="+sshape" ;; esac
   # A policy trained behind the shield flies behind it (with the same settings: the
   # experiment configs use the defaults, `[shield]` with no fields).
   grep -q '^\[shield\]' "configs/exp/$p-teacher-$k.toml" && sfx+="+shield"
+  # A policy trained with S-shape flies with it.
+  case $sfx in
+    *sshape*) ;;
+    *) grep -q '^\[sshape\]' "configs/exp/$p-teacher-$k.toml" && sfx="+sshape$sfx" ;;
+  esac
   for s in "${seeds[@]}"; do
     ck="$out/$p-$k-$c-s$s/checkpoints"
     # The first periodic checkpoint at or after half the budget (checkpoints fall on whole updates).

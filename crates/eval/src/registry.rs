@@ -8,7 +8,7 @@
 //! | `ppo-standard`, `ppo-enhanced`, `ppo-nomap`, `ppo-nomap-sshape` | shipped policies under `policies/<preset>/` |
 //! | `ppo-avoid` | shipped policy of the `trinav-avoid` preset (beyond the paper) |
 //! | `ppo-lab` | shipped policy of the `trinav-lab` preset: the paper's lab room, for real flights (beyond the paper) |
-//! | `policy:DIR` | any checkpoint directory; append `+sshape` to wrap it in S-shape sensing |
+//! | `policy:DIR` | any checkpoint directory; append `+sshape` to wrap it in S-shape sensing (the sweep it was trained with, if any, else the default) |
 //! | `mpc:FILE.toml` (likewise `dwa`, `apf`, `oracle`, `goal`) | the planner with its config read from a TOML file (fields of its `*Config`; unknown or out-of-range fields are errors) |
 //! | `mpc+sshape`, `dwa:FILE.toml+sshape`, ... | a classical planner wrapped in S-shape sensing |
 //! | `NAME+shield`, `NAME+shield:FILE.toml` (any of the above, e.g. `ppo-trinav+shield`) | wrapped in the shield, a minimal-intervention safety filter on the recent range returns (beyond the paper; `ShieldConfig` defaults, or its fields read from the file) |
@@ -247,9 +247,11 @@ impl Registry {
             }
             MethodSpec::Learned { dir, preset: preset_name, sshape } => {
                 let lp = self.learned(dir, method, scenario)?;
+                // A checkpoint trained with S-shape flies with the sweep it was trained with.
+                let trained = lp.meta().sshape_in_training;
                 let exec = match preset_name {
                     Some(p) => preset(p).expect("built-in preset").execution_sshape,
-                    None => sshape.then(SShapeConfig::default),
+                    None => sshape.then(|| trained.unwrap_or_default()),
                 };
                 match exec {
                     Some(s) => boxed(SShape::new(s, lp)?),
@@ -305,6 +307,33 @@ mod tests {
         let mut p = Registry::new(default_policies_dir()).make(method, &sc).unwrap();
         let mut sim = Sim::new(&sc, 0, &SimOptions::default()).unwrap();
         run_episode(&mut sim, p.as_mut()).unwrap().records.iter().map(|r| r.r_cmd).collect()
+    }
+
+    #[test]
+    fn a_checkpoint_trained_with_s_shape_flies_with_its_own_sweep() {
+        // A copy of the shipped no-map S-shape policy whose checkpoint says it was trained
+        // with half the default amplitude: `+sshape` flies that sweep, not the default.
+        let src = default_policies_dir().join("paper-nomap-sshape");
+        let dir = std::env::temp_dir().join(format!("trinav-registry-{}-half-sweep", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let json = std::fs::read_to_string(src.join("model.json")).unwrap();
+        let half = json.replacen("\"amplitude\": 0.5", "\"amplitude\": 0.25", 1);
+        assert_ne!(half, json, "the shipped checkpoint records its training sweep");
+        std::fs::write(dir.join("model.json"), half).unwrap();
+        std::fs::copy(src.join("model.safetensors"), dir.join("model.safetensors")).unwrap();
+        let own = commands(&format!("policy:{}+sshape", dir.display()));
+        let sc = world();
+        let lp = Registry::new(default_policies_dir()).learned(&dir, "half", &sc).unwrap();
+        let cfg = SShapeConfig { amplitude: 0.25, ..SShapeConfig::default() };
+        let mut by_hand = SShape::new(cfg, lp).unwrap();
+        let mut sim = Sim::new(&sc, 0, &SimOptions::default()).unwrap();
+        let want: Vec<f64> =
+            run_episode(&mut sim, &mut by_hand).unwrap().records.iter().map(|r| r.r_cmd).collect();
+        assert_eq!(own, want);
+        // The shipped one, trained with the default sweep, flies the default.
+        let shipped = commands(&format!("policy:{}+sshape", src.display()));
+        assert_ne!(own, shipped);
+        assert_eq!(shipped, commands("ppo-nomap-sshape"));
     }
 
     #[test]
