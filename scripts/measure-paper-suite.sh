@@ -17,6 +17,7 @@ methods=(
   ppo-trinav+shield ppo-trinav+shield+fence ppo-trinav+shield:configs/shield/movers.toml+fence
   ppo-standard-dagger+shield ppo-enhanced-dagger+shield
   ppo-standard-dagger+shield+fence ppo-enhanced-dagger+shield+fence
+  ppo-standard-dagger+shield:configs/shield/movers.toml+fence
   mpc dwa mpc+shield dwa+shield mpc+shield+fence dwa+shield+fence
   mpc+shield:configs/shield/movers.toml+fence dwa+shield:configs/shield/movers.toml+fence
   goal+shield oracle oracle-seen
