@@ -133,7 +133,8 @@ install "$p" "$(head -1 "$out/validation-$p/ranking.txt")"
 # enhanced one flies with S-shape), paper-nomap-mix and paper-nomap-sshape-mix (the
 # paper's no-map variants, plain PPO with the hold anchors) and trinav (ppo-trinav:
 # remembered ranges, a teacher that knows what the beams returned, the imitation term over
-# the whole run and the hold anchors). Seeds 1-4; the last
+# the whole run, the hold anchors and S-shape at half the paper's amplitude, in training
+# and in flight). Seeds 1-4; the last
 # checkpoint of each seed first flies the four reaction checks (its actor alone); those
 # passing the most of them fly the validation layouts (1000-1047 x 4 targets, six
 # congested cells) of the calibrated suite's first fit (paper-v1) and of the forest, walls, arena and
@@ -144,7 +145,7 @@ for p in "${over_families[@]}"; do train "$p" "${seeds[@]}"; done
 wait
 for p in "${over_families[@]}"; do
   suffix=""
-  case "$p" in paper-enhanced-dagger|paper-nomap-sshape-mix) suffix="+sshape" ;; esac
+  case "$p" in paper-enhanced-dagger|paper-nomap-sshape-mix|trinav) suffix="+sshape" ;; esac
   actors=""
   for s in "${seeds[@]}"; do actors+="${actors:+,}policy:$out/$p-s$s/checkpoints/last"; done
   passers=$(reaction_gate "$actors")

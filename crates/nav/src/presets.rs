@@ -11,7 +11,7 @@
 //! | `paper-enhanced-dagger` | yes (2 x 2 m) | no | yes | 68 |
 //! | `paper-nomap-mix` | no | no | no | 10 |
 //! | `paper-nomap-sshape-mix` | no | yes | yes | 10 |
-//! | `trinav` | yes (4 x 4 m) | no | no | 74 |
+//! | `trinav` | yes (4 x 4 m) | yes (+-0.25 rad) | yes (+-0.25 rad) | 90 |
 //!
 //! The `-dagger` presets are the paper's standard and enhanced variants (same actor, same
 //! inputs, same vehicle and sensors) trained with an imitation term: PPO whose actor loss
@@ -135,6 +135,10 @@ pub const AVOID_TARGET_SIGMA_CELLS: f64 = 4.0;
 /// Grid coverage of the paper's map presets (m): the paper's (and SPEC 7's) default.
 pub const MAP_COVERAGE_M: f64 = 2.0;
 
+/// Amplitude of `trinav`'s S-shape sweep (rad), in training and in flight: half the
+/// paper's (SPEC 8), at the paper's threshold and frequency.
+pub const TRINAV_SSHAPE_AMPLITUDE_RAD: f64 = 0.25;
+
 /// Grid coverage of `trinav-avoid` (m): one of the paper's ablation values, the grid its
 /// recipe was measured with (docs/training.md).
 pub const AVOID_COVERAGE_M: f64 = 4.0;
@@ -160,6 +164,10 @@ pub fn preset(name: &str) -> Option<Preset> {
         ..NavEnvConfig::default()
     };
     let sshape = Some(SShapeConfig::default());
+    // `ppo-trinav` sweeps half as far: +-0.25 rad gained 1.7 points over the five validation
+    // suites where the paper's +-0.5 gained 1.3 (docs/training.md, "S-shape for ppo-trinav").
+    let half_sshape =
+        Some(SShapeConfig { amplitude: TRINAV_SSHAPE_AMPLITUDE_RAD, ..SShapeConfig::default() });
     // Map presets: the paper's 2 x 2 m coverage (see the module documentation).
     let grid = GridConfig { coverage_m: MAP_COVERAGE_M, ..GridConfig::default() };
     // (method, map, S-shape in training, S-shape at execution). Where S-shape is applied was
@@ -177,7 +185,7 @@ pub fn preset(name: &str) -> Option<Preset> {
         "paper-enhanced-dagger" => ("PPO-WithMap-WithSshape, DAgger-PPO", true, None, sshape),
         "paper-nomap-mix" => ("PPO-NoMap-NoSshape, over the families", false, None, None),
         "paper-nomap-sshape-mix" => ("PPO-NoMap-WithSshape, over the families", false, sshape, sshape),
-        "trinav" => ("PPO-TriNav (beyond the paper)", true, None, None),
+        "trinav" => ("PPO-TriNav (beyond the paper)", true, half_sshape, half_sshape),
         _ => return None,
     };
     let name = PRESET_NAMES.iter().find(|n| **n == name).copied()?;
@@ -302,6 +310,15 @@ mod tests {
             );
             let memory = (dagger == "trinav").then(MemoryRanges::default);
             assert_eq!(env.memory_ranges.take(), memory, "{dagger}");
+            // trinav also sweeps, half as far as the paper, in training and in flight.
+            let half = SShapeConfig { amplitude: TRINAV_SSHAPE_AMPLITUDE_RAD, ..SShapeConfig::default() };
+            let sweep = (dagger == "trinav").then_some(half);
+            assert_eq!(env.sshape.take(), sweep, "{dagger}");
+            assert_eq!(
+                d.execution_sshape,
+                if dagger == "trinav" { sweep } else { p.execution_sshape },
+                "{dagger}"
+            );
             let WorldDistribution::Mix { suites, cells } = &env.world else {
                 panic!("{dagger} trains over the mix of worlds")
             };
@@ -310,7 +327,6 @@ mod tests {
             assert_eq!(env, p.env, "{dagger}");
             let ppo = if dagger == "trinav" { trinav_ppo() } else { dagger_ppo() };
             assert_eq!(d.ppo, ppo, "{dagger}");
-            assert_eq!(d.execution_sshape, p.execution_sshape);
         }
     }
 
