@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The README's results table: every shipped learned planner, alone and behind the shield
-# and the geofence, beside MPC, DWA (the same wrappers), the blind goal planner behind the
+# and the geofence, beside MPC, DWA (the same wrappers), the blind goal planner alone and behind the
 # shield, the oracle and oracle-seen, on the calibrated paper suite's test layouts (0-95 x the first 4
 # targets, the six congested cells, 384 episodes per cell; kinematic model, noise on).
 # Prints success % and exits per method and cell.
@@ -20,7 +20,7 @@ methods=(
   ppo-standard-dagger+shield:configs/shield/movers.toml+fence
   mpc dwa mpc+shield dwa+shield mpc+shield+fence dwa+shield+fence
   mpc+shield:configs/shield/movers.toml+fence dwa+shield:configs/shield/movers.toml+fence
-  goal+shield oracle oracle-seen
+  goal goal+shield goal+shield+fence goal+shield:configs/shield/movers.toml+fence oracle oracle-seen
 )
 "$bin" eval --suite "$suite" --sizes 5,20 --levels low,moderate,high --layouts 96 \
   --methods "$(IFS=,; echo "${methods[*]}")" --out "$out" --quiet > /dev/null
