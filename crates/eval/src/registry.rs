@@ -337,6 +337,19 @@ mod tests {
     }
 
     #[test]
+    fn ppo_trinav_flies_the_half_sweep_it_was_trained_with() {
+        // The trinav preset trains and flies with S-shape at half the paper's amplitude:
+        // `ppo-trinav` is its checkpoint with that sweep, which `+sshape` reads from the
+        // checkpoint, and not the actor alone.
+        let dir = default_policies_dir().join("trinav");
+        let swept = commands("ppo-trinav");
+        assert_eq!(swept, commands(&format!("policy:{}+sshape", dir.display())));
+        assert_ne!(swept, commands(&format!("policy:{}", dir.display())));
+        let exec = preset("trinav").unwrap().execution_sshape.expect("trinav flies with S-shape");
+        assert_eq!(exec.amplitude, 0.25);
+    }
+
+    #[test]
     fn a_config_file_changes_the_planner_and_defaults_fill_the_rest() {
         let same = file("dwa-same.toml", "samples = 21\n");
         let wide = file("dwa-wide.toml", "obstacle_radius_m = 0.6\nw_clearance = 4.0\n");
