@@ -138,8 +138,9 @@ impl FixedReturns {
                 extend_run(run, h.p, t, dt, self.rules.tolerance_m);
                 let chord = h.p - run.points[0].0;
                 let len = chord.norm();
-                let (sin, cos) = (yaw + beams.get(h.beam).map_or(0.0, |b| b.angle)).sin_cos();
-                let across = len > 0.0 && (chord.x * sin - chord.y * cos).abs() >= 0.5 * len;
+                let along = Vec2::from_angle(yaw + beams.get(h.beam).map_or(0.0, |b| b.angle));
+                // At least 30 degrees off the beam: |sin| of the angle between them >= 1/2.
+                let across = len > 0.0 && chord.cross(along).abs() >= 0.5 * len;
                 if len >= self.rules.wall_span_m && across {
                     run.wall = true;
                     if self.rules.mark {
@@ -170,8 +171,7 @@ fn extend_run(run: &mut Run, p: Vec2, t: f64, dt: f64, tol: f64) {
         let a = run.points[0].0;
         let chord = p - a;
         let len = chord.norm();
-        len <= 1e-12
-            || run.points.iter().all(|&(q, _)| ((q - a).x * chord.y - (q - a).y * chord.x).abs() / len <= tol)
+        len <= 1e-12 || run.points.iter().all(|&(q, _)| (q - a).cross(chord).abs() / len <= tol)
     };
     if !straight {
         let last = *run.points.last().expect("a continued run has a return");

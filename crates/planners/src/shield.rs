@@ -294,22 +294,20 @@ impl SafetyFilter {
         let reach = input.speed.abs() * input.dt * (steps + 1.0) + self.cfg.clearance_m + growth + 1e-9;
         let p = input.pose.position();
         let cap = self.cfg.mover_cap_s;
+        // Which returns are fixed matters only to the growth.
+        let growth_on = self.cfg.mover_speed_mps > 0.0;
         let fixed = &self.fixed;
         self.near.clear();
-        self.near.extend(
-            self.memory
-                .points()
-                .iter()
-                .filter(|h| (h.p - p).norm2() <= reach * reach)
-                .map(|h| (h.p, (input.t - h.t).max(0.0), if fixed.is_fixed(h) { 0.0 } else { cap })),
-        );
+        self.near.extend(self.memory.points().iter().filter(|h| (h.p - p).norm2() <= reach * reach).map(
+            |h| (h.p, (input.t - h.t).max(0.0), if growth_on && fixed.is_fixed(h) { 0.0 } else { cap }),
+        ));
         let extend = self.cfg.fixed_wall_extend_m;
         if extend > 0.0 {
             let n = (extend / WALL_EXTEND_STEP_M).ceil() as usize;
             for (last, dir) in self.fixed.sweeping(input.t) {
                 for k in 1..=n {
                     let d = (k as f64 * WALL_EXTEND_STEP_M).min(extend);
-                    let q = Vec2::new(last.x + d * dir.x, last.y + d * dir.y);
+                    let q = last + dir * d;
                     if (q - p).norm2() <= reach * reach {
                         self.near.push((q, 0.0, 0.0));
                     }
