@@ -242,7 +242,8 @@ pub fn export_policy(
 
 /// Deterministic actions of a checkpoint (`policy:DIR`'s network: observation
 /// normalisation with the stored statistics, actor mean, clipped to the bounds) for a batch
-/// of raw observations (float32, (n, obs_dim)); returns (n, act_dim) float32.
+/// of raw observations (float32, (n, obs_dim)); returns (n, act_dim) float32. The rows
+/// are independent: a recurrent actor acts on each from an episode's first state.
 #[pyfunction]
 pub fn policy_act<'py>(
     py: Python<'py>,
@@ -270,6 +271,7 @@ pub fn policy_act<'py>(
         for (r, v) in row.iter_mut().zip(o.iter()) {
             *r = *v;
         }
+        policy.reset();
         policy.act(&row, &mut out[i * a..(i + 1) * a]);
     }
     numpy::PyArray1::from_vec(py, out).reshape([n, a])

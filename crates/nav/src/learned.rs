@@ -141,6 +141,7 @@ impl Planner for LearnedPlanner {
             let d0 = (input.target - input.pose.position()).norm();
             let divisor = self.meta.distance_scale.divisor(self.workspace_diagonal, d0);
             self.observer.reset(input.t, input.pose, input.ranges, input.target, divisor, &mut self.obs);
+            self.policy.reset();
             self.started = true;
         } else {
             self.observer.observe(input.t, input.pose, input.ranges, input.target, &mut self.obs);

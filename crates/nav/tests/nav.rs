@@ -11,7 +11,11 @@ fn small_ppo() -> PpoConfig {
 }
 
 fn checkpoint(cfg: &NavEnvConfig, dir: &std::path::Path) {
-    let t = trainer(cfg, &small_ppo(), 7).unwrap();
+    checkpoint_with(cfg, &small_ppo(), dir);
+}
+
+fn checkpoint_with(cfg: &NavEnvConfig, ppo: &PpoConfig, dir: &std::path::Path) {
+    let t = trainer(cfg, ppo, 7).unwrap();
     t.save_checkpoint(dir, &env_meta(cfg, Some("test")).unwrap().to_json()).unwrap();
 }
 
@@ -122,8 +126,12 @@ fn learned_planner_follows_the_checkpoints_map_with_ranges() {
 /// simulator's planner input at the same time: the commands must agree exactly. Returns the
 /// observations seen.
 fn parity(cfg: NavEnvConfig, name: &str) -> Vec<Vec<f32>> {
+    parity_with(cfg, &small_ppo(), name)
+}
+
+fn parity_with(cfg: NavEnvConfig, ppo: &PpoConfig, name: &str) -> Vec<Vec<f32>> {
     let dir = tempdir(name);
-    checkpoint(&cfg, &dir);
+    checkpoint_with(&cfg, ppo, &dir);
     let mut policy = Policy::load(&dir).unwrap();
     let mut env = NavEnv::new(cfg).unwrap();
     let beams = Beam::default_three();
@@ -1026,4 +1034,40 @@ fn side_wall_curriculum_puts_a_wall_beside_the_start() {
     let toml = "[randomization]\nside_wall = { prob = 0.5 }\n";
     let cfg: NavEnvConfig = toml::from_str(toml).unwrap();
     assert_eq!(cfg.randomization.side_wall.unwrap().lateral_m, (0.1, 0.3));
+}
+
+/// A recurrent actor flies the same through the learned planner as in the training env,
+/// and the planner's reset starts each episode from a fresh state: the same episode twice
+/// gives the same commands.
+#[test]
+fn recurrent_policy_has_parity_and_restarts_each_episode() {
+    let ppo = PpoConfig { recurrent: Some(trinav_ppo::Recurrent { hidden: 4, seq_len: 8 }), ..small_ppo() };
+    let cfg = NavEnvConfig { signed_bearing: true, map_with_ranges: true, ..NavEnvConfig::default() };
+    let obs = parity_with(cfg.clone(), &ppo, "same-obs-recurrent");
+    assert!(obs.len() > 5);
+    let dir = tempdir("recurrent-restart");
+    checkpoint_with(&cfg, &ppo, &dir);
+    let policy = Policy::load(&dir).unwrap();
+    assert!(policy.is_recurrent());
+    let beams = Beam::default_three();
+    let mut lp = LearnedPlanner::from_policy(policy, "p", &beams, 4.0, None).unwrap();
+    let mut run = || {
+        let mut env = NavEnv::new(cfg.clone()).unwrap();
+        let mut o = vec![0.0; env.obs_dim()];
+        env.reset(5, &mut o);
+        let ws = env.sim().unwrap().scenario().workspace;
+        lp.set_workspace_diagonal(ws.width().hypot(ws.height()));
+        lp.reset();
+        let mut out = Vec::new();
+        for _ in 0..40 {
+            let r = lp.plan(&env.sim().unwrap().planner_input());
+            out.push(r);
+            if env.step(&[r as f32], &mut o).done() {
+                break;
+            }
+        }
+        out
+    };
+    let first = run();
+    assert_eq!(first, run());
 }

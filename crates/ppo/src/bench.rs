@@ -39,7 +39,14 @@ pub fn gradient_step_us(cfg: &PpoConfig, obs_dim: usize, act_dim: usize, iters: 
         actor_obs: Vec::new(),
         act_sign: vec![-1.0; act_dim],
         anchor_actions: Vec::new(),
+        h_init: Vec::new(),
+        carry: Vec::new(),
     };
+    if let Some(r) = cfg.recurrent {
+        // Whole sequences from zero states, no episode starts inside.
+        mb.h_init = vec![0.0; b * r.hidden];
+        mb.carry = (0..b).map(|k| k % r.seq_len != 0).collect();
+    }
     mb.actor_obs = mb.obs.clone();
     if cfg.mirror_coef > 0.0 {
         let reflected: Vec<f32> =
@@ -79,18 +86,20 @@ pub fn gradient_step_us(cfg: &PpoConfig, obs_dim: usize, act_dim: usize, iters: 
     t.elapsed().as_secs_f64() * 1e6 / iters as f64
 }
 
-/// Mean time of one single-observation deterministic forward (actor only), microseconds.
+/// Mean time of one single-observation deterministic forward (actor only; a recurrent
+/// actor's GRU step included), microseconds.
 pub fn forward_us(cfg: &PpoConfig, obs_dim: usize, act_dim: usize, iters: usize) -> f64 {
     let model = ActorCritic::new(obs_dim, act_dim, cfg);
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let params = model.init_params(cfg, &mut rng);
     let x: Vec<f32> = (0..obs_dim).map(|_| rng.random_range(-1.0..1.0)).collect();
-    let mut ws = model.actor.workspace(1);
+    let mut ws = model.actor_workspace(1);
+    let mut hidden = vec![0.0f32; model.hidden_dim()];
     let pa = model.split(&params).0;
     let mut acc = 0.0f32;
     let t = Instant::now();
     for _ in 0..iters {
-        model.actor.forward(pa, &x, 1, &mut ws);
+        model.actor_step(pa, &x, 1, &mut hidden, &mut ws);
         acc += ws.output()[0];
     }
     let us = t.elapsed().as_secs_f64() * 1e6 / iters as f64;

@@ -56,6 +56,9 @@ pub struct TrainingState {
     /// critic only).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub last_critic_extra: Vec<f32>,
+    /// The recurrent actor's state per env after the last step (recurrent actor only).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub hidden: Vec<f32>,
 }
 
 /// The sidecar `model.json`.
@@ -177,6 +180,20 @@ fn tensor_layout(model: &ActorCritic) -> Vec<(String, Vec<usize>, usize)> {
     let mut off = 0;
     for (prefix, mlp) in [("actor", &model.actor), ("critic", &model.critic)] {
         if prefix == "critic" {
+            if let Some(g) = model.recurrent {
+                // PyTorch's nn.GRU names (one layer).
+                let (i, h) = (g.input, g.hidden);
+                for (name, shape) in [
+                    ("actor.gru.weight_ih_l0", vec![3 * h, i]),
+                    ("actor.gru.weight_hh_l0", vec![3 * h, h]),
+                    ("actor.gru.bias_ih_l0", vec![3 * h]),
+                    ("actor.gru.bias_hh_l0", vec![3 * h]),
+                ] {
+                    let n: usize = shape.iter().product();
+                    out.push((name.to_string(), shape, off));
+                    off += n;
+                }
+            }
             out.push(("log_std".to_string(), vec![model.act_dim()], off));
             off += model.act_dim();
         }

@@ -147,6 +147,24 @@ pub struct PpoConfig {
     /// (the default) is none; range [0, 1000].
     #[serde(skip_serializing_if = "is_zero")]
     pub anchor_coef: f64,
+    /// A recurrent actor: a GRU over the normalised observation whose state, with the
+    /// observation, feeds the actor's MLP (`net_arch.pi`), trained by backpropagation
+    /// through time over sequences of the rollout. Absent (the default): a feedforward
+    /// actor. The critic stays feedforward.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub recurrent: Option<Recurrent>,
+}
+
+/// The recurrent actor's shape and training ([`PpoConfig::recurrent`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Recurrent {
+    /// Size of the GRU's state (range [1, 256]).
+    pub hidden: usize,
+    /// Steps per training sequence (range [1, n_steps]; must divide `n_steps` and
+    /// `batch_size`). Each sequence starts from the state the rollout had there and
+    /// restarts from zeros at an episode's start; gradients flow back at most this far.
+    pub seq_len: usize,
 }
 
 /// Form of the imitation term ([`PpoConfig::bc_objective`]).
@@ -220,6 +238,7 @@ impl PpoConfig {
             bc_handover: false,
             mirror_coef: 0.0,
             anchor_coef: 0.0,
+            recurrent: None,
         }
     }
 
@@ -283,7 +302,37 @@ impl PpoConfig {
         self.validate_optimizer()?;
         self.validate_network()?;
         self.validate_normalization()?;
-        self.validate_imitation()
+        self.validate_imitation()?;
+        self.validate_recurrent()
+    }
+
+    fn validate_recurrent(&self) -> Result<(), ConfigError> {
+        let Some(r) = self.recurrent else { return Ok(()) };
+        if !(1..=crate::gru::MAX_HIDDEN).contains(&r.hidden) {
+            return Err(ConfigError::new(
+                "recurrent.hidden",
+                format!("must be in [1, {}], got {}", crate::gru::MAX_HIDDEN, r.hidden),
+            ));
+        }
+        if r.seq_len == 0
+            || !self.n_steps.is_multiple_of(r.seq_len)
+            || !self.batch_size.is_multiple_of(r.seq_len)
+        {
+            return Err(ConfigError::new(
+                "recurrent.seq_len",
+                format!(
+                    "must be >= 1 and divide n_steps ({}) and batch_size ({}), got {}",
+                    self.n_steps, self.batch_size, r.seq_len
+                ),
+            ));
+        }
+        if self.mirror_coef > 0.0 {
+            return Err(ConfigError::new(
+                "mirror_coef",
+                format!("is {} but a recurrent actor has no mirror term; set it to 0", self.mirror_coef),
+            ));
+        }
+        Ok(())
     }
 
     fn validate_rollout(&self) -> Result<(), ConfigError> {

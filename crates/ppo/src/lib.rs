@@ -7,6 +7,7 @@
 //!   evaluation, checkpoints and exact resume.
 //! * [`Policy`]: inference-only deterministic policy loaded from a checkpoint.
 //! * [`Mlp`]: the hand-written MLP (forward + manual backward over `matrixmultiply`).
+//! * [`gru::Gru`]: the recurrent actor's GRU cell, with backpropagation through time.
 //! * [`envs::Pendulum`]: Gymnasium's Pendulum-v1, the learning check.
 #![warn(missing_docs)]
 
@@ -17,6 +18,7 @@ pub mod env;
 pub mod envs;
 pub mod error;
 pub mod gae;
+pub mod gru;
 pub mod log;
 pub mod loss;
 pub mod mlp;
@@ -28,7 +30,7 @@ pub mod trainer;
 pub mod vec_env;
 
 pub use checkpoint::CheckpointMeta;
-pub use config::{Activation, BcObjective, LrSchedule, NetArch, PpoConfig};
+pub use config::{Activation, BcObjective, LrSchedule, NetArch, PpoConfig, Recurrent};
 pub use env::{Anchor, Env, EnvFactory, Mirror, Step};
 pub use error::{CheckpointError, ConfigError, PpoError};
 pub use mlp::Mlp;

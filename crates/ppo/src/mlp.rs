@@ -172,6 +172,31 @@ impl Mlp {
     /// [`MlpWorkspace::output_grad_mut`]. Writes (overwrites) the parameter gradient into
     /// `grads` (same layout as the parameters).
     pub fn backward(&self, params: &[f32], x: &[f32], ws: &mut MlpWorkspace, grads: &mut [f32]) {
+        self.backward_impl(params, x, ws, grads, None);
+    }
+
+    /// [`Mlp::backward`], also writing the gradient with respect to the input `x` into
+    /// `dx` (`batch x input_dim`), for a network fed by another one (the recurrent
+    /// actor's state).
+    pub fn backward_input(
+        &self,
+        params: &[f32],
+        x: &[f32],
+        ws: &mut MlpWorkspace,
+        grads: &mut [f32],
+        dx: &mut [f32],
+    ) {
+        self.backward_impl(params, x, ws, grads, Some(dx));
+    }
+
+    fn backward_impl(
+        &self,
+        params: &[f32],
+        x: &[f32],
+        ws: &mut MlpWorkspace,
+        grads: &mut [f32],
+        dx: Option<&mut [f32]>,
+    ) {
         let batch = ws.batch;
         let n_layers = self.n_layers();
         for l in (0..n_layers).rev() {
@@ -243,6 +268,31 @@ impl Mlp {
                         }
                     }
                 }
+            }
+        }
+        if let Some(dx) = dx {
+            // delta_0 * W_0 (batch x n_in), once the loop has filled delta_0.
+            let (n_in, n_out) = (self.sizes[0], self.sizes[1]);
+            let w = &params[..n_out * n_in];
+            let delta = &ws.deltas[0][..];
+            debug_assert_eq!(dx.len(), batch * n_in);
+            unsafe {
+                matrixmultiply::sgemm(
+                    batch,
+                    n_out,
+                    n_in,
+                    1.0,
+                    delta.as_ptr(),
+                    n_out as isize,
+                    1,
+                    w.as_ptr(),
+                    n_in as isize,
+                    1,
+                    0.0,
+                    dx.as_mut_ptr(),
+                    n_in as isize,
+                    1,
+                );
             }
         }
     }
@@ -445,7 +495,36 @@ mod tests {
             *g = c + o;
         }
         let mut grads = vec![0.0f32; mlp.param_count()];
-        mlp.backward(&params, &x, &mut ws, &mut grads);
+        let mut dx = vec![0.0f32; x.len()];
+        mlp.backward_input(&params, &x, &mut ws, &mut grads, &mut dx);
+        let mut plain = vec![0.0f32; mlp.param_count()];
+        let mut ws2 = mlp.workspace(batch);
+        mlp.forward(&params, &x, batch, &mut ws2);
+        for ((g, o), c) in ws2.output_grad_mut().iter_mut().zip(&out).zip(&coef) {
+            *g = c + o;
+        }
+        mlp.backward(&params, &x, &mut ws2, &mut plain);
+        assert_eq!(plain, grads, "backward_input changes the parameter gradient");
+        let loss_x = |xv: &[f32]| -> f64 {
+            let mut ws = mlp.workspace(batch);
+            mlp.forward(&params, xv, batch, &mut ws);
+            ws.output()
+                .iter()
+                .zip(&coef)
+                .map(|(o, c)| (*o as f64) * (*c as f64) + 0.5 * (*o as f64).powi(2))
+                .sum()
+        };
+        let eps_x = if act == Activation::Relu { 2e-3f32 } else { 1e-2f32 };
+        for i in 0..x.len() {
+            let mut xv = x.clone();
+            xv[i] += eps_x;
+            let lp = loss_x(&xv);
+            xv[i] -= 2.0 * eps_x;
+            let lm = loss_x(&xv);
+            let fd = (lp - lm) / (2.0 * eps_x as f64);
+            let g = dx[i] as f64;
+            assert!((fd - g).abs() <= 2e-3 + 1e-2 * g.abs(), "input {i}: analytic {g} vs fd {fd}");
+        }
         // ReLU kinks: a smaller step keeps the perturbation on one side of the kink.
         let eps = if act == Activation::Relu { 2e-3f32 } else { 1e-2f32 };
         for i in 0..params.len() {

@@ -4,21 +4,21 @@ use std::path::Path;
 
 use crate::checkpoint::{self, CheckpointMeta};
 use crate::error::CheckpointError;
-use crate::mlp::{Mlp, MlpWorkspace};
-use crate::model::ActorCritic;
+use crate::model::{ActorCritic, ActorWorkspace};
 use crate::normalize::normalize_obs;
 
 /// Deterministic policy (SB3 `predict(deterministic=True)`): normalises the raw
 /// observation with the checkpoint's statistics (when the run normalised observations),
 /// runs the actor and writes the mean action clipped to the action bounds.
-/// [`Policy::act`] does not allocate.
+/// [`Policy::act`] does not allocate. A recurrent actor keeps its state from one
+/// [`Policy::act`] to the next; [`Policy::reset`] starts an episode.
 #[derive(Debug, Clone)]
 pub struct Policy {
     meta: CheckpointMeta,
-    actor: Mlp,
     params: Vec<f32>,
-    ws: MlpWorkspace,
+    ws: ActorWorkspace,
     norm: Vec<f32>,
+    hidden: Vec<f32>,
     model: ActorCritic,
 }
 
@@ -29,10 +29,21 @@ impl Policy {
         let loaded = checkpoint::load(path)?;
         let meta = loaded.meta;
         let model = meta.model();
-        let actor = model.actor.clone();
         let params = model.split(&loaded.params).0.to_vec();
-        let ws = actor.workspace(1);
-        Ok(Policy { norm: vec![0.0; meta.obs_dim], meta, actor, params, ws, model })
+        let ws = model.actor_workspace(1);
+        let hidden = vec![0.0; model.hidden_dim()];
+        Ok(Policy { norm: vec![0.0; meta.obs_dim], meta, params, ws, hidden, model })
+    }
+
+    /// Starts an episode: a recurrent actor's state back to zeros (nothing for a
+    /// feedforward one).
+    pub fn reset(&mut self) {
+        self.hidden.fill(0.0);
+    }
+
+    /// Whether the actor is recurrent (its action depends on the observations before).
+    pub fn is_recurrent(&self) -> bool {
+        self.model.recurrent.is_some()
     }
 
     /// Refuses a policy whose sizes differ from what the caller's environment provides.
@@ -50,7 +61,7 @@ impl Policy {
     }
 
     /// Writes the deterministic action for `raw_obs` (length `obs_dim`) into `out`
-    /// (length `act_dim`).
+    /// (length `act_dim`); a recurrent actor advances its state.
     pub fn act(&mut self, raw_obs: &[f32], out: &mut [f32]) {
         let c = &self.meta.config;
         if c.normalize_obs {
@@ -58,7 +69,7 @@ impl Policy {
         } else {
             self.norm.copy_from_slice(raw_obs);
         }
-        self.actor.forward(&self.params, &self.norm, 1, &mut self.ws);
+        self.model.actor_step(&self.params, &self.norm, 1, &mut self.hidden, &mut self.ws);
         for (j, o) in out.iter_mut().enumerate() {
             *o = self.ws.output()[j].clamp(self.meta.action_low[j], self.meta.action_high[j]);
         }

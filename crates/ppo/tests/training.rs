@@ -589,3 +589,149 @@ fn the_anchor_term_holds_the_anchor_action_where_the_teacher_says_otherwise() {
     assert!(!PpoConfig::paper().to_toml_string().contains("anchor"));
     assert!(cfg(4.0).to_toml_string().contains("anchor_coef = 4"));
 }
+
+/// A memory task: the first observation of an episode shows a cue (+1 or -1, with a
+/// flag), every later one is zeros, and from the second step on the reward is
+/// `-(a - cue)^2`. The teacher knows the cue. Only an actor with memory can do better
+/// than `a = 0` (a return of -4 over the four rewarded steps).
+struct Cue {
+    rng: rand_chacha::ChaCha8Rng,
+    cue: f32,
+    t: u32,
+}
+
+impl Env for Cue {
+    fn obs_dim(&self) -> usize {
+        2
+    }
+    fn act_dim(&self) -> usize {
+        1
+    }
+    fn action_low(&self) -> Vec<f32> {
+        vec![-1.0]
+    }
+    fn action_high(&self) -> Vec<f32> {
+        vec![1.0]
+    }
+    fn reset(&mut self, seed: u64, obs: &mut [f32]) {
+        self.rng = rand::SeedableRng::seed_from_u64(seed);
+        self.cue = if rand::Rng::random_bool(&mut self.rng, 0.5) { 1.0 } else { -1.0 };
+        self.t = 0;
+        obs.copy_from_slice(&[self.cue, 1.0]);
+    }
+    fn step(&mut self, action: &[f32], obs: &mut [f32]) -> trinav_ppo::Step {
+        let reward = if self.t == 0 { 0.0 } else { -(action[0] - self.cue).powi(2) };
+        self.t += 1;
+        obs.fill(0.0);
+        trinav_ppo::Step { reward, terminated: false, truncated: self.t >= 5, success: None }
+    }
+    fn teacher_action(&mut self, out: &mut [f32]) -> bool {
+        out[0] = self.cue;
+        true
+    }
+}
+
+fn cue_factory() -> Box<trinav_ppo::EnvFactory> {
+    Box::new(|_i: usize| {
+        Box::new(Cue { rng: rand::SeedableRng::seed_from_u64(0), cue: 1.0, t: 0 }) as Box<dyn Env>
+    })
+}
+
+fn recurrent_cfg() -> PpoConfig {
+    PpoConfig {
+        recurrent: Some(trinav_ppo::Recurrent { hidden: 8, seq_len: 8 }),
+        bc_coef: 1.0,
+        ent_coef: 0.0,
+        learning_rate: 3e-3,
+        ..small_cfg()
+    }
+}
+
+#[test]
+fn a_recurrent_actor_remembers_what_a_feedforward_one_cannot() {
+    let opts = TrainOptions { total_timesteps: 60_000, eval_freq: 0, progress: false, ..Default::default() };
+    let mut rec = Trainer::new(recurrent_cfg(), cue_factory(), Some(cue_factory()), 1).unwrap();
+    rec.learn(&opts).unwrap();
+    let (with_memory, _) = rec.evaluate(20).unwrap();
+    let ff_cfg = PpoConfig { recurrent: None, ..recurrent_cfg() };
+    let mut ff = Trainer::new(ff_cfg, cue_factory(), Some(cue_factory()), 1).unwrap();
+    ff.learn(&opts).unwrap();
+    let (without, _) = ff.evaluate(20).unwrap();
+    assert!(without < -3.0, "a feedforward actor cannot know the cue: {without}");
+    assert!(with_memory > -1.0, "the recurrent actor did not learn to remember: {with_memory}");
+
+    // The checkpoint's Policy flies the same: remembers within an episode, forgets at reset.
+    let dir = tmp_dir("recurrent-policy");
+    rec.save_checkpoint(&dir.join("ck"), &serde_json::json!({})).unwrap();
+    let mut p = Policy::load(&dir.join("ck")).unwrap();
+    assert!(p.is_recurrent());
+    let mut a = [0.0f32];
+    for cue in [1.0f32, -1.0] {
+        p.reset();
+        p.act(&[cue, 1.0], &mut a);
+        for _ in 0..4 {
+            p.act(&[0.0, 0.0], &mut a);
+            assert!((a[0] - cue).abs() < 0.5, "cue {cue}: action {}", a[0]);
+        }
+    }
+    // From a fresh state the zeros alone say nothing: both cues give the same action.
+    p.reset();
+    p.act(&[0.0, 0.0], &mut a);
+    let fresh = a[0];
+    p.reset();
+    p.act(&[0.0, 0.0], &mut a);
+    assert_eq!(a[0], fresh);
+}
+
+#[test]
+fn recurrent_training_resumes_bit_identically_whatever_the_thread_count() {
+    let total = 6 * 3 * 64;
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut t = Trainer::new(recurrent_cfg(), cue_factory(), None, 5).unwrap();
+            for _ in 0..6 {
+                t.update(total).unwrap();
+            }
+            t.params().to_vec()
+        })
+    };
+    let straight = run(1);
+    assert!(straight == run(2), "1 vs 2 threads");
+    let dir = tmp_dir("resume-recurrent");
+    let mut first = Trainer::new(recurrent_cfg(), cue_factory(), None, 5).unwrap();
+    for _ in 0..2 {
+        first.update(total).unwrap();
+    }
+    first.save_checkpoint(&dir.join("ck"), &serde_json::json!({})).unwrap();
+    drop(first);
+    let (mut resumed, _) = Trainer::resume(&dir.join("ck"), cue_factory(), None).unwrap();
+    for _ in 2..6 {
+        resumed.update(total).unwrap();
+    }
+    assert!(straight == resumed.params(), "weights differ after resume");
+}
+
+#[test]
+fn recurrent_settings_are_validated_by_name() {
+    let bad = |r: trinav_ppo::Recurrent, field: &str| {
+        let cfg = PpoConfig { recurrent: Some(r), ..small_cfg() };
+        let e = cfg.validate().unwrap_err().to_string();
+        assert!(e.contains(field), "{e}");
+    };
+    bad(trinav_ppo::Recurrent { hidden: 0, seq_len: 8 }, "recurrent.hidden");
+    bad(trinav_ppo::Recurrent { hidden: 300, seq_len: 8 }, "recurrent.hidden");
+    bad(trinav_ppo::Recurrent { hidden: 8, seq_len: 0 }, "recurrent.seq_len");
+    // 64 steps per env, minibatch 32: 12 divides neither.
+    bad(trinav_ppo::Recurrent { hidden: 8, seq_len: 12 }, "recurrent.seq_len");
+    let cfg = PpoConfig {
+        recurrent: Some(trinav_ppo::Recurrent { hidden: 8, seq_len: 8 }),
+        mirror_coef: 0.5,
+        ..small_cfg()
+    };
+    assert!(cfg.validate().unwrap_err().to_string().contains("mirror_coef"));
+    let toml = "[recurrent]\nhidden = 16\nseq_len = 16\n";
+    let parsed = PpoConfig::paper().merge_toml_str(toml).unwrap();
+    assert_eq!(parsed.recurrent, Some(trinav_ppo::Recurrent { hidden: 16, seq_len: 16 }));
+    assert!(PpoConfig::paper().merge_toml_str("[recurrent]\nhidden = 16\nseq = 4\n").is_err());
+}

@@ -29,6 +29,11 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let anchored = PpoConfig { anchor_coef: 1.0, ..cfg.clone() };
     let grad_anchor_us = bench::gradient_step_us(&anchored, obs, act, args.iters);
     let fwd_us = bench::forward_us(&cfg, obs, act, args.iters * 20);
+    // The recurrent actor of configs/exp/ppo-recurrent.toml (GRU of 16, sequences of 16).
+    let recurrent =
+        PpoConfig { recurrent: Some(trinav_ppo::Recurrent { hidden: 16, seq_len: 16 }), ..cfg.clone() };
+    let grad_rec_us = bench::gradient_step_us(&recurrent, obs, act, args.iters);
+    let fwd_rec_us = bench::forward_us(&recurrent, obs, act, args.iters * 20);
     let (fps, update_s) = bench::end_to_end(&cfg, obs, args.updates, None);
     let (fps_par, _) = bench::end_to_end(&cfg, obs, args.updates, Some(true));
     let steps_per_update = cfg.n_epochs * cfg.minibatches_per_epoch();
@@ -48,6 +53,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 "end_to_end_env_steps_per_s_forced_parallel_envs": fps_par,
                 "gradient_limit_env_steps_per_s": grad_limit,
                 "forward_single_obs_us": fwd_us,
+                "gradient_step_recurrent_us": grad_rec_us,
+                "forward_single_obs_recurrent_us": fwd_rec_us,
             })
         );
     } else {
@@ -66,6 +73,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         println!("  end-to-end, trivial env, 4 envs forced on rayon:   {fps_par:8.0} env steps/s");
         println!("  limit set by the gradient step alone:           {grad_limit:8.0} env steps/s");
         println!("  single-observation forward (actor):             {fwd_us:8.2} us");
+        println!("  recurrent actor (GRU 16, sequences of 16): gradient step {grad_rec_us:8.1} us, forward {fwd_rec_us:6.2} us");
     }
     Ok(())
 }

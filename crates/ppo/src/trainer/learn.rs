@@ -85,14 +85,17 @@ impl Trainer {
         let (od, ad) = (env.obs_dim(), env.act_dim());
         let (low, high) = (env.action_low(), env.action_high());
         let (mut raw, mut norm, mut act) = (vec![0.0f32; od], vec![0.0f32; od], vec![0.0f32; ad]);
+        let mut hidden = vec![0.0f32; self.model.hidden_dim()];
         let (mut total, mut succ, mut with_info) = (0.0f64, 0usize, 0usize);
         for k in 0..n_episodes {
             let seed = self.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15).wrapping_add(0xE7A1_0000 + k as u64);
             env.reset(seed, &mut raw);
             let mut steps = 0u64;
+            hidden.fill(0.0);
             loop {
                 normalize_row(&self.cfg, &self.obs_rms, &raw, &mut norm);
-                self.model.actor.forward(self.model.split(&self.params).0, &norm, 1, &mut self.eval_actor);
+                let pa = self.model.split(&self.params).0;
+                self.model.actor_step(pa, &norm, 1, &mut hidden, &mut self.eval_actor);
                 for j in 0..ad {
                     act[j] = self.eval_actor.output()[j].clamp(low[j], high[j]);
                 }

@@ -1,6 +1,7 @@
 //! The loss and full gradient of one minibatch: clipped surrogate, entropy and the
 //! imitation term on the actor, the (clipped) value loss on the critic.
 
+use crate::gru::GruTape;
 use crate::loss::{clipped_surrogate, clipped_value, gaussian_entropy, gaussian_log_prob, HALF_LN_2PI};
 use crate::mlp::MlpWorkspace;
 use crate::model::ActorCritic;
@@ -80,6 +81,12 @@ pub(crate) struct Minibatch {
     pub actor_obs: Vec<f32>,
     pub act_sign: Vec<f32>,
     pub anchor_actions: Vec<f32>,
+    /// Recurrent actor only (else empty): the rows are whole sequences in time order;
+    /// each row's stored starting state (`hidden` per row) and whether it continues from
+    /// the row before (false at a sequence's first row and at an episode's start, where
+    /// the stored state is zeros).
+    pub h_init: Vec<f32>,
+    pub carry: Vec<bool>,
 }
 
 impl Minibatch {
@@ -89,6 +96,17 @@ impl Minibatch {
             &self.obs
         } else {
             &self.critic_obs
+        }
+    }
+
+    /// With a recurrent actor (state size `nh`), after [`Minibatch::gather`] of whole
+    /// sequences of `seq_len` samples: each row's stored state and carry flag.
+    pub(super) fn gather_sequences(&mut self, buf: &RolloutBuffer, idx: &[usize], seq_len: usize, nh: usize) {
+        self.h_init.clear();
+        self.carry.clear();
+        for (k, &i) in idx.iter().enumerate() {
+            self.h_init.extend_from_slice(&buf.hidden_in[i * nh..(i + 1) * nh]);
+            self.carry.push(k % seq_len != 0 && !buf.episode_starts[i]);
         }
     }
 
@@ -142,6 +160,20 @@ pub(crate) struct GradWorkspace {
     pub critic: MlpWorkspace,
     /// `exp(-2 log_std)` per action dimension.
     inv_var: Vec<f32>,
+    rnn: RnnScratch,
+}
+
+/// The recurrent actor's scratch: the GRU's tape, the MLP's input rows
+/// `[observation | state]` and their gradient, the states' gradient, and every row's
+/// starting state and carry flag (the minibatch's, then zeros for the anchors).
+#[derive(Debug, Clone, Default)]
+struct RnnScratch {
+    tape: GruTape,
+    input: Vec<f32>,
+    dx: Vec<f32>,
+    dh: Vec<f32>,
+    h_init: Vec<f32>,
+    carry: Vec<bool>,
 }
 
 impl GradWorkspace {
@@ -150,6 +182,7 @@ impl GradWorkspace {
             actor: model.actor.workspace(batch),
             critic: model.critic.workspace(batch),
             inv_var: vec![0.0; model.act_dim()],
+            rnn: RnnScratch::default(),
         }
     }
 }
@@ -177,9 +210,9 @@ pub(crate) fn minibatch_gradient(
 ) -> MbStats {
     let (pa, pls, pc) = model.split(params);
     let (ga, gls, gc) = model.split_mut(grads);
-    let GradWorkspace { actor: wa, critic: wc, inv_var } = ws;
+    let GradWorkspace { actor: wa, critic: wc, inv_var, rnn } = ws;
     let (a, value_loss) = rayon::join(
-        || actor_loss_grad(model, (pa, pls), (ga, gls), mb, c, (wa, inv_var)),
+        || actor_loss_grad(model, (pa, pls), (ga, gls), mb, c, (wa, inv_var, rnn)),
         || critic_loss_grad(model, pc, gc, mb, c, wc),
     );
     MbStats {
@@ -207,7 +240,7 @@ fn actor_loss_grad(
     (ga, gls): (&mut [f32], &mut [f32]),
     mb: &Minibatch,
     c: LossCoefs,
-    (wa, inv_var): (&mut MlpWorkspace, &mut [f32]),
+    (wa, inv_var, rnn): (&mut MlpWorkspace, &mut [f32], &mut RnnScratch),
 ) -> ActorStats {
     let b = mb.returns.len();
     // With the mirror or the anchor term the actor runs once over the states, their
@@ -216,8 +249,30 @@ fn actor_loss_grad(
     let reflections = if c.mirror > 0.0 { b } else { 0 };
     let anchors = if c.anchor > 0.0 { mb.anchor_actions.len() / pls.len() } else { 0 };
     let rows = b + reflections + anchors;
-    let x = if rows > b { &mb.actor_obs[..] } else { &mb.obs[..] };
-    model.actor.forward(pa, x, rows, wa);
+    let obs = if rows > b { &mb.actor_obs[..] } else { &mb.obs[..] };
+    let (pm, pg) = model.split_actor(pa);
+    let (gm, gg) = model.split_actor_mut(ga);
+    let RnnScratch { tape, input, dx, dh, h_init, carry } = rnn;
+    // A recurrent actor's MLP reads [observation | GRU state]; the GRU runs over the
+    // minibatch's sequences, and from zeros over each anchor (a fresh episode's state).
+    let x: &[f32] = match model.recurrent {
+        Some(g) => {
+            let (od, nh) = (model.obs_dim(), g.hidden);
+            h_init.clone_from(&mb.h_init);
+            h_init.resize(rows * nh, 0.0);
+            carry.clone_from(&mb.carry);
+            carry.resize(rows, false);
+            g.forward(pg, obs, h_init, carry, tape);
+            input.resize(rows * (od + nh), 0.0);
+            for (k, row) in input.chunks_exact_mut(od + nh).enumerate() {
+                row[..od].copy_from_slice(&obs[k * od..(k + 1) * od]);
+                row[od..].copy_from_slice(&tape.output()[k * nh..(k + 1) * nh]);
+            }
+            &input[..]
+        }
+        None => obs,
+    };
+    model.actor.forward(pm, x, rows, wa);
     for (iv, ls) in inv_var.iter_mut().zip(pls) {
         *iv = (-2.0 * ls).exp();
     }
@@ -231,7 +286,19 @@ fn actor_loss_grad(
     for g in gls.iter_mut() {
         *g -= c.ent_coef * c.ppo_w;
     }
-    model.actor.backward(pa, x, wa, ga);
+    match model.recurrent {
+        Some(g) => {
+            let (od, nh) = (model.obs_dim(), g.hidden);
+            dx.resize(rows * (od + nh), 0.0);
+            model.actor.backward_input(pm, x, wa, gm, dx);
+            dh.resize(rows * nh, 0.0);
+            for (d, row) in dh.chunks_exact_mut(nh).zip(dx.chunks_exact(od + nh)) {
+                d.copy_from_slice(&row[od..]);
+            }
+            g.backward(pg, obs, carry, tape, dh, gg);
+        }
+        None => model.actor.backward(pm, x, wa, gm),
+    }
     ActorStats {
         pg_loss: -pg_sum / b as f64,
         entropy_loss: -(entropy as f64),

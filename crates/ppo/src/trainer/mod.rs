@@ -23,8 +23,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::config::PpoConfig;
 use crate::env::{Env, EnvFactory};
 use crate::error::PpoError;
-use crate::mlp::MlpWorkspace;
-use crate::model::ActorCritic;
+use crate::model::{ActorCritic, ActorWorkspace};
 use crate::normalize::{normalize_obs, observe_batch, RewardNormalizer, RunningMeanStd};
 use crate::optim::Adam;
 use crate::vec_env::{EnvParallelism, VecEnv};
@@ -59,12 +58,15 @@ pub struct Trainer {
     /// of an episode: where the next rollout step starts.
     last_obs: Vec<f32>,
     last_episode_starts: Vec<bool>,
+    /// The recurrent actor's state in every env (`n_envs x hidden`; empty without one),
+    /// after the last step: where the next rollout step's state starts.
+    hidden: Vec<f32>,
     extra: CriticExtra,
     buf: RolloutBuffer,
     scratch: RolloutScratch,
     batch: UpdateScratch,
     /// The actor over one observation, for evaluation.
-    eval_actor: MlpWorkspace,
+    eval_actor: ActorWorkspace,
     /// The environment's anchors, when the anchor term is on (else empty).
     anchors: Anchors,
 }
@@ -150,11 +152,12 @@ impl Trainer {
             bookkeeping: Bookkeeping::default(),
             last_obs: vec![0.0; n * od],
             last_episode_starts: vec![true; n],
+            hidden: vec![0.0; n * model.hidden_dim()],
             extra: CriticExtra::new(pd, n),
-            buf: RolloutBuffer::new(&cfg, od, ad, pd),
+            buf: RolloutBuffer::new(&cfg, od, ad, pd, model.hidden_dim()),
             scratch: RolloutScratch::new(&model, n),
             batch: UpdateScratch::new(&model, &cfg),
-            eval_actor: model.actor.workspace(1),
+            eval_actor: model.actor_workspace(1),
             anchors,
             model,
             params,

@@ -25,6 +25,7 @@ impl Trainer {
             last_episode_starts: self.last_episode_starts.clone(),
             bookkeeping: self.bookkeeping.clone(),
             last_critic_extra: self.extra.last.clone(),
+            hidden: self.hidden.clone(),
         };
         let meta = CheckpointMeta::new(
             &self.cfg,
@@ -61,8 +62,11 @@ impl Trainer {
         let bad =
             |m: String| PpoError::from(CheckpointError::Sidecar { path: dir.to_path_buf(), message: m });
         let (m, v) = loaded.adam.ok_or_else(|| bad("weights file misses the optimizer state".into()))?;
-        if st.reward_norm.returns.len() != t.cfg.n_envs || st.last_obs.len() != t.last_obs.len() {
-            return Err(bad("training state sizes do not match n_envs / obs_dim".into()));
+        if st.reward_norm.returns.len() != t.cfg.n_envs
+            || st.last_obs.len() != t.last_obs.len()
+            || st.hidden.len() != t.hidden.len()
+        {
+            return Err(bad("training state sizes do not match n_envs / obs_dim / recurrent.hidden".into()));
         }
         t.params = loaded.params;
         t.adam.m = m;
@@ -74,6 +78,7 @@ impl Trainer {
         t.venv.load_state(&st.envs).map_err(bad)?;
         t.last_obs = st.last_obs;
         t.last_episode_starts = st.last_episode_starts;
+        t.hidden = st.hidden;
         t.progress = st.progress;
         t.bookkeeping = st.bookkeeping;
         if let Some(rms) = meta.critic_extra_rms {

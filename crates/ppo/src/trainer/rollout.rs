@@ -8,7 +8,7 @@ use crate::env::Step;
 use crate::gae::compute_gae;
 use crate::loss::gaussian_log_prob_of_noise;
 use crate::mlp::MlpWorkspace;
-use crate::model::ActorCritic;
+use crate::model::{ActorCritic, ActorWorkspace};
 use crate::vec_env::EpisodeInfo;
 
 use super::{normalize_row, Trainer};
@@ -36,12 +36,16 @@ pub(super) struct RolloutBuffer {
     pub teacher_w: Vec<f32>,
     /// Normalised privileged critic features (asymmetric critic only).
     pub critic_extra: Vec<f32>,
+    /// The recurrent actor's state before each sample's step (zeros at an episode's
+    /// start; `hidden` per sample, empty without one): where a training sequence that
+    /// begins at the sample starts.
+    pub hidden_in: Vec<f32>,
 }
 
 impl RolloutBuffer {
     /// Storage for one rollout of `cfg` with these sizes (observation, action,
     /// privileged features).
-    pub fn new(cfg: &PpoConfig, od: usize, ad: usize, pd: usize) -> Self {
+    pub fn new(cfg: &PpoConfig, od: usize, ad: usize, pd: usize, hidden: usize) -> Self {
         let size = cfg.rollout_size();
         let imitate = cfg.bc_coef > 0.0;
         RolloutBuffer {
@@ -56,6 +60,7 @@ impl RolloutBuffer {
             teacher: vec![0.0; if imitate { size * ad } else { 0 }],
             teacher_w: vec![0.0; if imitate { size } else { 0 }],
             critic_extra: vec![0.0; size * pd],
+            hidden_in: vec![0.0; size * hidden],
         }
     }
 }
@@ -84,7 +89,7 @@ pub(super) struct RolloutScratch {
     /// One terminal state's critic input `[obs | privileged features]`.
     pub one_obs: Vec<f32>,
     /// Actor and critic over every env's state, and the critic over one state.
-    pub actor: MlpWorkspace,
+    pub actor: ActorWorkspace,
     pub critic: MlpWorkspace,
     pub one_critic: MlpWorkspace,
 }
@@ -107,7 +112,7 @@ impl RolloutScratch {
             dones: vec![false; n],
             norm_rewards: vec![0.0; n],
             one_obs: vec![0.0; model.critic.input_dim()],
-            actor: model.actor.workspace(n),
+            actor: model.actor_workspace(n),
             critic: model.critic.workspace(n),
             one_critic: model.critic.workspace(1),
         }
@@ -146,16 +151,27 @@ impl Trainer {
         );
     }
 
-    /// Samples every env's action at its last state, `mu + exp(log_std) * z` with `z`
+    /// Samples every env's action at its last state (a recurrent actor's state restarting
+    /// from zeros where an episode starts), `mu + exp(log_std) * z` with `z`
     /// from the env's own stream, into the buffer at `base` with its log-probability and
     /// the critic's value; the clipped actions go to the scratch.
     fn act(&mut self, base: usize) {
         let n = self.cfg.n_envs;
         let ad = self.venv.act_dim();
-        self.model.actor.forward(
+        let nh = self.model.hidden_dim();
+        if nh > 0 {
+            for (h, &start) in self.hidden.chunks_exact_mut(nh).zip(&self.last_episode_starts) {
+                if start {
+                    h.fill(0.0);
+                }
+            }
+            self.buf.hidden_in[base * nh..(base + n) * nh].copy_from_slice(&self.hidden);
+        }
+        self.model.actor_step(
             self.model.split(&self.params).0,
             &self.last_obs,
             n,
+            &mut self.hidden,
             &mut self.scratch.actor,
         );
         self.rollout_values();

@@ -45,6 +45,8 @@ fn minibatch_gradient_matches_finite_differences() {
         actor_obs: Vec::new(),
         act_sign: vec![-1.0, 1.0],
         anchor_actions: (0..3 * 2).map(|_| rng.random_range(-1.0..1.0)).collect(),
+        h_init: Vec::new(),
+        carry: Vec::new(),
     };
     // The mirror term reads each state's reflection (here: the first two components
     // swapped, the third negated) after the states, the anchor term its three anchors
@@ -108,5 +110,81 @@ fn minibatch_gradient_matches_finite_differences() {
                 "param {i} ({clip_vf:?}, bc {bc}, mirror {mirror}, anchor {anchor}): {g} vs fd {fd}"
             );
         }
+    }
+}
+
+/// The same check for a recurrent actor: the gradient flows back through the GRU over
+/// two sequences of four steps (the second from a stored state, with an episode start at
+/// its third step), and from zeros over the anchors, with the imitation term on.
+#[test]
+fn recurrent_minibatch_gradient_matches_finite_differences() {
+    let cfg = PpoConfig {
+        net_arch: crate::config::NetArch { pi: vec![6], vf: vec![4] },
+        log_std_init: -0.3,
+        recurrent: Some(crate::config::Recurrent { hidden: 3, seq_len: 4 }),
+        ..PpoConfig::paper()
+    };
+    let model = ActorCritic::new(3, 1, &cfg);
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let mut params = model.init_params(&cfg, &mut rng);
+    for p in params.iter_mut() {
+        *p += rng.random_range(-0.3..0.3);
+    }
+    let b = 8;
+    let obs: Vec<f32> = (0..b * 3).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let mut h_init = vec![0.0f32; b * 3];
+    for v in &mut h_init[12..15] {
+        *v = rng.random_range(-0.7..0.7);
+    }
+    let anchors: Vec<f32> = (0..2 * 3).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let mut actor_obs = obs.clone();
+    actor_obs.extend_from_slice(&anchors);
+    let mb = Minibatch {
+        critic_obs: Vec::new(),
+        obs,
+        actions: (0..b).map(|_| rng.random_range(-1.0..1.0)).collect(),
+        old_log_prob: (0..b).map(|_| rng.random_range(-1.5..-0.5)).collect(),
+        old_values: (0..b).map(|_| rng.random_range(-1.0..1.0)).collect(),
+        advantages: (0..b).map(|_| rng.random_range(-2.0..2.0)).collect(),
+        returns: (0..b).map(|_| rng.random_range(-1.0..1.0)).collect(),
+        teacher: (0..b).map(|_| rng.random_range(-1.0..1.0)).collect(),
+        teacher_w: vec![1.0; b],
+        actor_obs,
+        act_sign: vec![-1.0],
+        anchor_actions: vec![0.0, 0.3],
+        h_init,
+        carry: vec![false, true, true, true, false, true, false, true],
+    };
+    let c = LossCoefs {
+        clip: 10.0,
+        clip_vf: None,
+        ent_coef: 0.05,
+        vf_coef: 0.5,
+        bc: 0.7,
+        mirror: 0.0,
+        anchor: 0.8,
+        bc_nll: false,
+        ppo_w: 1.0,
+    };
+    let mut gws = GradWorkspace::new(&model, b);
+    let mut grads = vec![0.0; params.len()];
+    minibatch_gradient(&model, &params, &mb, c, &mut gws, &mut grads);
+    let loss = |p: &[f32]| {
+        let mut g = vec![0.0; p.len()];
+        let mut w = GradWorkspace::new(&model, b);
+        minibatch_gradient(&model, p, &mb, c, &mut w, &mut g).loss
+    };
+    let gru = model.split_actor(model.split(&params).0).1.len();
+    assert!(gru > 0);
+    let eps = 1e-3f32;
+    for i in 0..params.len() {
+        let mut p = params.clone();
+        p[i] += eps;
+        let lp = loss(&p);
+        p[i] -= 2.0 * eps;
+        let lm = loss(&p);
+        let fd = (lp - lm) / (2.0 * eps as f64);
+        let g = grads[i] as f64;
+        assert!((fd - g).abs() <= 2e-3 + 2e-2 * g.abs(), "param {i}: {g} vs fd {fd}");
     }
 }

@@ -93,8 +93,12 @@ impl UpdateLog {
 pub(super) struct UpdateScratch {
     grad_ws: GradWorkspace,
     mb: Minibatch,
-    /// The epoch's order of the rollout's samples.
+    /// The epoch's order of the rollout's samples, or with a recurrent actor of its
+    /// sequences (`seq_len` consecutive steps of one env; sequence `q` is env
+    /// `q % n_envs`'s `q / n_envs`-th).
     indices: Vec<usize>,
+    /// The current minibatch's samples (recurrent actor: its sequences' steps in order).
+    samples: Vec<usize>,
     /// With the mirror term: every rollout state's reflection, normalised like the
     /// rollout (the statistics do not change during an update, so once per update).
     reflected: Vec<f32>,
@@ -107,7 +111,8 @@ impl UpdateScratch {
         UpdateScratch {
             grad_ws: GradWorkspace::new(model, cfg.batch_size),
             mb: Minibatch::default(),
-            indices: (0..cfg.rollout_size()).collect(),
+            indices: (0..cfg.rollout_size() / seq_len(cfg)).collect(),
+            samples: Vec::new(),
             reflected: Vec::new(),
             anchor_obs: Vec::new(),
         }
@@ -143,12 +148,14 @@ impl Trainer {
                 super::normalize_row(&self.cfg, &self.obs_rms, raw, row);
             }
         }
+        // Units of the shuffled order: samples, or a recurrent actor's whole sequences.
+        let per_minibatch = self.cfg.batch_size / seq_len(&self.cfg);
         'epochs: for _epoch in 0..self.cfg.n_epochs {
             self.batch.shuffle(&mut self.rng);
-            for chunk_start in (0..self.batch.indices.len()).step_by(self.cfg.batch_size) {
-                let end = (chunk_start + self.cfg.batch_size).min(self.batch.indices.len());
+            for chunk_start in (0..self.batch.indices.len()).step_by(per_minibatch) {
+                let end = (chunk_start + per_minibatch).min(self.batch.indices.len());
                 let turn = self.progress.n_updates as usize * self.cfg.minibatches_per_epoch()
-                    + chunk_start / self.cfg.batch_size;
+                    + chunk_start / per_minibatch;
                 self.fill_minibatch(chunk_start..end, coefs.bc > 0.0, turn);
                 let b = &mut self.batch;
                 let s = minibatch_gradient(
@@ -187,7 +194,21 @@ impl Trainer {
     fn fill_minibatch(&mut self, range: std::ops::Range<usize>, imitate: bool, turn: usize) {
         let (od, ad, pd) = (self.venv.obs_dim(), self.venv.act_dim(), self.extra.dim);
         let b = &mut self.batch;
-        b.mb.gather(&self.buf, &b.indices[range.clone()], od, ad, pd, imitate);
+        b.samples.clear();
+        match self.cfg.recurrent {
+            Some(r) => {
+                let n = self.cfg.n_envs;
+                for &q in &b.indices[range.clone()] {
+                    let (env, first) = (q % n, (q / n) * r.seq_len);
+                    b.samples.extend((first..first + r.seq_len).map(|step| step * n + env));
+                }
+            }
+            None => b.samples.extend_from_slice(&b.indices[range.clone()]),
+        }
+        b.mb.gather(&self.buf, &b.samples, od, ad, pd, imitate);
+        if let Some(r) = self.cfg.recurrent {
+            b.mb.gather_sequences(&self.buf, &b.samples, r.seq_len, r.hidden);
+        }
         let mirror = self.venv.mirror().filter(|_| self.cfg.mirror_coef > 0.0);
         let anchors = self.cfg.anchor_coef > 0.0;
         if mirror.is_some() || anchors {
@@ -196,7 +217,7 @@ impl Trainer {
             b.mb.actor_obs.clear();
             b.mb.actor_obs.extend_from_slice(&b.mb.obs);
             if let Some(m) = mirror {
-                for &i in &b.indices[range] {
+                for &i in &b.samples {
                     b.mb.actor_obs.extend_from_slice(&b.reflected[i * od..(i + 1) * od]);
                 }
                 b.mb.act_sign.clone_from(&m.act_sign);
@@ -283,6 +304,11 @@ impl Trainer {
         let horizon = (self.cfg.bc_anneal_frac * self.progress.total_timesteps.max(1) as f64).max(1.0);
         self.cfg.bc_coef * (1.0 - self.progress.num_timesteps as f64 / horizon).max(0.0)
     }
+}
+
+/// Steps per unit of the shuffled order: a recurrent actor's sequence length, else 1.
+fn seq_len(cfg: &PpoConfig) -> usize {
+    cfg.recurrent.map_or(1, |r| r.seq_len)
 }
 
 /// Each row of `obs` (rows of `od`, normalised by `rms` when given) reflected under `m`,
