@@ -106,13 +106,14 @@ impl PyPlanner {
         t: f64,
         step: usize,
     ) -> PyResult<f64> {
-        if self.method.split(['+', ':']).next() == Some("oracle-seen") {
+        let base = self.method.split(['+', ':']).next().unwrap_or("");
+        if base == "oracle-seen" || base == "oracle-seen-still" {
             // Readings passed in by hand carry no record of what they returned from.
-            return Err(PyValueError::new_err(
-                "oracle-seen needs the simulator's record of which obstacle each reading came \
+            return Err(PyValueError::new_err(format!(
+                "{base} needs the simulator's record of which obstacle each reading came \
                  from, which readings passed to plan() do not carry; fly it with \
-                 Scenario.simulate or trinav.evaluate",
-            ));
+                 Scenario.simulate or trinav.evaluate"
+            )));
         }
         let sc = &self.scenario;
         let beams = &sc.sensors.beams;

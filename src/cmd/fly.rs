@@ -131,7 +131,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     let base = args.planner.split(['+', ':']).next().unwrap_or("");
     anyhow::ensure!(
-        base != "oracle" && base != "oracle-seen",
+        !["oracle", "oracle-seen", "oracle-seen-still"].contains(&base),
         "--planner {base} reads the true world, which a real flight does not have"
     );
     let mut planner = super::simulate::make_planner(&args.planner, &sc, 0)?;

@@ -50,6 +50,9 @@ pub enum MethodId {
     /// Sees the obstacles its beams have returned, whole and in motion (a bound on what
     /// the three beams show, not in the paper).
     OracleSeen,
+    /// Sees the obstacles its beams have returned, whole but standing still where each
+    /// was last returned (what knowing their motion is worth, against `OracleSeen`).
+    OracleSeenStill,
     /// Steers at the target, blind (a reference).
     Goal,
 }
@@ -58,7 +61,7 @@ use MethodId as M;
 
 impl MethodId {
     /// Every built-in method, learned ones first in the paper's table order.
-    pub const ALL: [MethodId; 17] = [
+    pub const ALL: [MethodId; 18] = [
         M::PpoNoMap,
         M::PpoNoMapSshape,
         M::PpoStandard,
@@ -75,6 +78,7 @@ impl MethodId {
         M::Apf,
         M::Oracle,
         M::OracleSeen,
+        M::OracleSeenStill,
         M::Goal,
     ];
 
@@ -103,6 +107,7 @@ impl MethodId {
             M::Apf => "apf",
             M::Oracle => "oracle",
             M::OracleSeen => "oracle-seen",
+            M::OracleSeenStill => "oracle-seen-still",
             M::Goal => "goal",
         }
     }
@@ -127,6 +132,7 @@ impl MethodId {
             M::Apf => "APF",
             M::Oracle => "Oracle",
             M::OracleSeen => "Oracle, seen obstacles only",
+            M::OracleSeenStill => "Oracle, seen obstacles standing still",
             M::Goal => "Goal (blind)",
         }
     }

@@ -126,6 +126,9 @@ fn classical(name: &str, file: Option<&str>) -> Result<Option<Box<dyn Planner>>>
         Some(MethodId::OracleSeen) => {
             boxed(OracleSeen::new(planner_config::<OracleConfig>(file)?).map_err(ctx)?)
         }
+        Some(MethodId::OracleSeenStill) => {
+            boxed(OracleSeen::still(planner_config::<OracleConfig>(file)?).map_err(ctx)?)
+        }
         _ => return Ok(None),
     }))
 }
@@ -367,6 +370,7 @@ mod tests {
         let sc = world();
         let r = Registry::new(default_policies_dir());
         assert_eq!(r.make("oracle-seen", &sc).unwrap().name(), "oracle-seen");
+        assert_eq!(r.make("oracle-seen-still", &sc).unwrap().name(), "oracle-seen-still");
         assert_eq!(r.make("oracle-seen+fence", &sc).unwrap().name(), "oracle-seen+fence");
         let bad = file("oracle-bad.toml", "samples = 1\n");
         let e = r.make(&format!("oracle-seen:{bad}"), &sc).err().unwrap().to_string();

@@ -68,7 +68,46 @@ impl WorldOracle for SeenView<'_> {
     }
 }
 
-/// The `oracle-seen` planner: the [`Oracle`] on the obstacles its beams have returned.
+/// Every returned obstacle as it was when a beam last returned it, standing still: what a
+/// perfect memory of returns knows without knowing any motion.
+#[derive(Debug, Clone, Default)]
+pub struct StillSet {
+    shapes: Vec<Option<Shape>>,
+    scratch: Vec<Shape>,
+}
+
+impl StillSet {
+    /// Forgets every obstacle (a new episode).
+    pub fn clear(&mut self) {
+        self.shapes.clear();
+    }
+
+    /// Records, for each obstacle the readings' `sources` came from, its true shape at
+    /// time `t` in `world`.
+    pub fn mark(&mut self, world: &dyn WorldOracle, t: f64, sources: &[Option<usize>]) {
+        if sources.iter().all(Option::is_none) {
+            return;
+        }
+        self.scratch.clear();
+        world.shapes_at(t, &mut self.scratch);
+        for &i in sources.iter().flatten() {
+            if i >= self.shapes.len() {
+                self.shapes.resize(i + 1, None);
+            }
+            self.shapes[i] = self.scratch.get(i).copied();
+        }
+    }
+}
+
+impl WorldOracle for StillSet {
+    fn shapes_at(&self, _t: f64, out: &mut Vec<Shape>) {
+        out.extend(self.shapes.iter().flatten().copied());
+    }
+}
+
+/// The `oracle-seen` planner: the [`Oracle`] on the obstacles its beams have returned;
+/// [`OracleSeen::still`] (`oracle-seen-still`) knows each of them only where it was when
+/// last returned, not moving.
 ///
 /// It reads which obstacle each reading came from through
 /// [`WorldOracle::range_sources`]; given a world that does not tell (or none), it knows no
@@ -77,12 +116,20 @@ impl WorldOracle for SeenView<'_> {
 pub struct OracleSeen {
     oracle: Oracle,
     seen: SeenSet,
+    still: Option<StillSet>,
 }
 
 impl OracleSeen {
     /// Validates `cfg` (the [`Oracle`]'s settings).
     pub fn new(cfg: OracleConfig) -> Result<Self, ConfigError> {
-        Ok(Self { oracle: Oracle::new(cfg)?, seen: SeenSet::default() })
+        Ok(Self { oracle: Oracle::new(cfg)?, seen: SeenSet::default(), still: None })
+    }
+
+    /// The same search on every returned obstacle frozen where a beam last returned it:
+    /// the difference to [`OracleSeen::new`] is what knowing the returned obstacles'
+    /// motion is worth.
+    pub fn still(cfg: OracleConfig) -> Result<Self, ConfigError> {
+        Ok(Self { still: Some(StillSet::default()), ..Self::new(cfg)? })
     }
 
     /// How many obstacles the beams have returned this episode.
@@ -93,23 +140,33 @@ impl OracleSeen {
 
 impl Planner for OracleSeen {
     fn name(&self) -> String {
-        "oracle-seen".into()
+        if self.still.is_some() { "oracle-seen-still" } else { "oracle-seen" }.into()
     }
 
     fn reset(&mut self) {
         self.oracle.reset();
         self.seen.clear();
+        if let Some(s) = &mut self.still {
+            s.clear();
+        }
     }
 
     fn plan(&mut self, input: &PlannerInput<'_>) -> f64 {
         let Some(world) = input.oracle else {
             return self.oracle.plan(input);
         };
+        let mut known = *input;
+        if let Some(still) = &mut self.still {
+            if let Some(sources) = world.range_sources() {
+                still.mark(world, input.t, sources);
+            }
+            known.oracle = Some(&*still);
+            return self.oracle.plan(&known);
+        }
         if let Some(sources) = world.range_sources() {
             self.seen.mark(sources);
         }
         let view = self.seen.view(world);
-        let mut known = *input;
         known.oracle = Some(&view);
         self.oracle.plan(&known)
     }
@@ -168,6 +225,44 @@ mod tests {
         assert_eq!(later, command(&mut oracle, &blocker), "a returned obstacle stays known");
         p.reset();
         assert_eq!(p.seen_count(), 0, "a new episode forgets");
+    }
+
+    /// A cylinder moving along +y at 1 m/s from (1, -1): at t it is at (1, t - 1).
+    struct Mover {
+        sources: Vec<Option<usize>>,
+    }
+
+    impl WorldOracle for Mover {
+        fn shapes_at(&self, t: f64, out: &mut Vec<Shape>) {
+            out.push(Shape::Circle(Circle { c: Vec2::new(1.0, t - 1.0), r: 0.2 }));
+        }
+
+        fn range_sources(&self) -> Option<&[Option<usize>]> {
+            Some(&self.sources)
+        }
+    }
+
+    #[test]
+    fn the_still_variant_knows_a_returned_mover_where_it_was_not_where_it_goes() {
+        let mut still = OracleSeen::still(OracleConfig::default()).unwrap();
+        assert_eq!(still.name(), "oracle-seen-still");
+        let w = Mover { sources: vec![Some(0)] };
+        command(&mut still, &w);
+        let s = still.still.as_ref().unwrap();
+        let mut out = Vec::new();
+        s.shapes_at(5.0, &mut out);
+        assert_eq!(out.len(), 1);
+        assert!(matches!(out[0], Shape::Circle(c) if c.c == Vec2::new(1.0, -1.0)), "frozen at t = 0");
+        // Not returned again: the memory keeps the old place; a new episode forgets it.
+        let quiet = Mover { sources: vec![None] };
+        command(&mut still, &quiet);
+        out.clear();
+        still.still.as_ref().unwrap().shapes_at(0.0, &mut out);
+        assert_eq!(out.len(), 1);
+        still.reset();
+        out.clear();
+        still.still.as_ref().unwrap().shapes_at(0.0, &mut out);
+        assert!(out.is_empty());
     }
 
     #[test]
