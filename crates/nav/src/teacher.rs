@@ -1,8 +1,8 @@
 //! The teacher a policy imitates during training (PPO's imitation term,
 //! `PpoConfig::bc_coef`): the oracle planner, asked for its command in every state the
 //! student visits (DAgger labels), knowing either the whole world or only what the beams
-//! have returned so far; or `mpc+shield+fence`, which knows only the vehicle's own
-//! readings.
+//! have returned so far (in motion, or standing still where each was last returned); or
+//! `mpc+shield+fence`, which knows only the vehicle's own readings.
 //!
 //! The student drives; the teacher never acts. After each step the teacher's internal
 //! yaw-rate model is advanced with the command that was applied
@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use trinav_core::{ConfigError, Planner};
 use trinav_planners::{
     Geofence, GeofenceConfig, Mpc, MpcConfig, Oracle, OracleConfig, Rect, SeenSet, Shield, ShieldConfig,
+    StillSet,
 };
 use trinav_sim::Sim;
 
@@ -27,6 +28,11 @@ pub enum TeacherKnowledge {
     /// episode, and nothing of the others: the decisions a student could in principle
     /// reproduce from its own readings.
     Seen,
+    /// The true shape of the obstacles some beam has returned, each standing still where
+    /// it was when a beam last returned it (the `oracle-seen-still` planner): what a
+    /// memory of returns knows, without any motion, which a student with remembered
+    /// ranges can follow.
+    SeenStill,
     /// Nothing but the vehicle's own readings: the MPC planner behind the shield and the
     /// geofence (the `mpc+shield+fence` method, default settings), planning on every step
     /// whether or not a label is asked, so its memory of returns is the one it would keep
@@ -60,6 +66,7 @@ pub struct Teacher {
     knows: TeacherKnowledge,
     oracle: Oracle,
     seen: SeenSet,
+    still: StillSet,
     sensing: Option<(SensingPlanner, f64)>,
 }
 
@@ -74,7 +81,13 @@ impl Teacher {
     pub fn new(cfg: &TeacherConfig) -> Result<Self, ConfigError> {
         cfg.validate()?;
         let oracle = Oracle::new(cfg.oracle).map_err(|e| e.within("teacher"))?;
-        Ok(Self { knows: cfg.knows, oracle, seen: SeenSet::default(), sensing: None })
+        Ok(Self {
+            knows: cfg.knows,
+            oracle,
+            seen: SeenSet::default(),
+            still: StillSet::default(),
+            sensing: None,
+        })
     }
 
     /// Starts an episode in `sim` (after its reset).
@@ -82,6 +95,10 @@ impl Teacher {
         self.oracle.reset();
         self.seen.clear();
         self.seen.mark(sim.range_sources());
+        self.still.clear();
+        if self.knows == TeacherKnowledge::SeenStill {
+            self.still.mark(sim.world(), sim.time(), sim.range_sources());
+        }
         if self.knows == TeacherKnowledge::Sensing {
             let w = &sim.scenario().workspace;
             let ws = Rect { x_min: w.x_min, x_max: w.x_max, y_min: w.y_min, y_max: w.y_max };
@@ -102,6 +119,9 @@ impl Teacher {
     pub fn after_step(&mut self, cmd: f64, sim: &Sim) {
         self.oracle.commit(cmd, sim.scenario().vehicle.dt);
         self.seen.mark(sim.range_sources());
+        if self.knows == TeacherKnowledge::SeenStill {
+            self.still.mark(sim.world(), sim.time(), sim.range_sources());
+        }
         if sim.termination().is_none() {
             self.plan(sim);
         }
@@ -123,8 +143,10 @@ impl Teacher {
         }
         let mut input = sim.planner_input();
         let seen = self.seen.view(sim.world());
-        if self.knows == TeacherKnowledge::Seen {
-            input.oracle = Some(&seen);
+        match self.knows {
+            TeacherKnowledge::Seen => input.oracle = Some(&seen),
+            TeacherKnowledge::SeenStill => input.oracle = Some(&self.still),
+            _ => {}
         }
         self.oracle.choose(&input)
     }

@@ -401,7 +401,7 @@ fn every_experiment_config_parses_and_validates() {
 fn a_teacher_labels_states_without_changing_the_episode() {
     use trinav_nav::{TeacherConfig, TeacherKnowledge};
     let base = trinav_nav::presets::preset("paper-standard").unwrap().env;
-    for knows in [TeacherKnowledge::Oracle, TeacherKnowledge::Seen] {
+    for knows in [TeacherKnowledge::Oracle, TeacherKnowledge::Seen, TeacherKnowledge::SeenStill] {
         let with =
             NavEnvConfig { teacher: Some(TeacherConfig { knows, ..Default::default() }), ..base.clone() };
         let (mut a, mut b) = (NavEnv::new(base.clone()).unwrap(), NavEnv::new(with).unwrap());
@@ -457,6 +457,24 @@ fn the_seen_teacher_ignores_what_no_beam_returned() {
     assert_eq!(n_seen, 0);
     assert_eq!(seen, label(&empty, TeacherKnowledge::Oracle).0);
     assert_ne!(label(&blocked, TeacherKnowledge::Oracle).0, seen);
+    assert_eq!(label(&blocked, TeacherKnowledge::SeenStill).0, seen, "nothing returned, nothing known");
+
+    // A cylinder on the line that the front beam returns, moving off it to the left: the
+    // `seen` teacher knows where it goes, the `seen-still` teacher only where it is now, so
+    // it commands what the oracle commands for a cylinder that stays there.
+    let mover = world(
+        "{ shape = \"cylinder\", x = 1.2, y = 0.0, radius = 0.2, \
+         motion = { kind = \"linear\", to_x = 1.2, to_y = 3.0, speed = 0.5 } }",
+    );
+    let still = world("{ shape = \"cylinder\", x = 1.2, y = 0.0, radius = 0.2 }");
+    let (on_still, n) = label(&mover, TeacherKnowledge::SeenStill);
+    assert_eq!(n, 1, "the front beam returns it");
+    assert_eq!(on_still, label(&still, TeacherKnowledge::Oracle).0);
+    assert_ne!(
+        on_still,
+        label(&mover, TeacherKnowledge::Seen).0,
+        "the motion changes the seen teacher's choice"
+    );
 }
 
 /// Range history and the previous command: 74 + 2 x 3 + 1 = 81 inputs, the training env

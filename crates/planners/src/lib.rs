@@ -36,7 +36,7 @@ pub use geofence::{Geofence, GeofenceConfig, Rect};
 pub use hit_memory::{HitMemory, HitMemoryConfig, HitPoint};
 pub use mpc::{Mpc, MpcConfig, MpcStats};
 pub use oracle::{Oracle, OracleConfig};
-pub use oracle_seen::{OracleSeen, SeenSet, SeenView};
+pub use oracle_seen::{OracleSeen, SeenSet, SeenView, StillSet};
 pub use s_shape::{SShape, SShapeConfig};
 pub use shield::{SafetyFilter, Shield, ShieldConfig};
 
