@@ -94,11 +94,8 @@ impl Teacher {
     pub fn reset(&mut self, sim: &Sim) {
         self.oracle.reset();
         self.seen.clear();
-        self.seen.mark(sim.range_sources());
         self.still.clear();
-        if self.knows == TeacherKnowledge::SeenStill {
-            self.still.mark(sim.world(), sim.time(), sim.range_sources());
-        }
+        self.mark_returns(sim);
         if self.knows == TeacherKnowledge::Sensing {
             let w = &sim.scenario().workspace;
             let ws = Rect { x_min: w.x_min, x_max: w.x_max, y_min: w.y_min, y_max: w.y_max };
@@ -118,12 +115,18 @@ impl Teacher {
     /// one step, and what its beams returned after it.
     pub fn after_step(&mut self, cmd: f64, sim: &Sim) {
         self.oracle.commit(cmd, sim.scenario().vehicle.dt);
+        self.mark_returns(sim);
+        if sim.termination().is_none() {
+            self.plan(sim);
+        }
+    }
+
+    /// Takes in which obstacles `sim`'s readings returned from (and, for `seen-still`,
+    /// where they are now).
+    fn mark_returns(&mut self, sim: &Sim) {
         self.seen.mark(sim.range_sources());
         if self.knows == TeacherKnowledge::SeenStill {
             self.still.mark(sim.world(), sim.time(), sim.range_sources());
-        }
-        if sim.termination().is_none() {
-            self.plan(sim);
         }
     }
 

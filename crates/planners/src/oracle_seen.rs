@@ -155,19 +155,18 @@ impl Planner for OracleSeen {
         let Some(world) = input.oracle else {
             return self.oracle.plan(input);
         };
-        let mut known = *input;
-        if let Some(still) = &mut self.still {
-            if let Some(sources) = world.range_sources() {
-                still.mark(world, input.t, sources);
-            }
-            known.oracle = Some(&*still);
-            return self.oracle.plan(&known);
-        }
         if let Some(sources) = world.range_sources() {
             self.seen.mark(sources);
+            if let Some(still) = &mut self.still {
+                still.mark(world, input.t, sources);
+            }
         }
         let view = self.seen.view(world);
-        known.oracle = Some(&view);
+        let mut known = *input;
+        known.oracle = Some(match &self.still {
+            Some(still) => still,
+            None => &view,
+        });
         self.oracle.plan(&known)
     }
 }
@@ -248,6 +247,7 @@ mod tests {
         assert_eq!(still.name(), "oracle-seen-still");
         let w = Mover { sources: vec![Some(0)] };
         command(&mut still, &w);
+        assert_eq!(still.seen_count(), 1);
         let s = still.still.as_ref().unwrap();
         let mut out = Vec::new();
         s.shapes_at(5.0, &mut out);

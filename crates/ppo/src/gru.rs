@@ -243,7 +243,8 @@ impl Gru {
     }
 }
 
-/// Dot product in a fixed summation order.
+/// Dot product in a fixed summation order: four accumulators, not `mlp::dot`'s eight, since
+/// the recurrent runs measured in docs/training.md depend on this order bit for bit.
 #[inline]
 fn dot(a: &[f32], b: &[f32]) -> f32 {
     let mut acc = [0.0f32; 4];

@@ -195,7 +195,7 @@ impl Mlp {
         x: &[f32],
         ws: &mut MlpWorkspace,
         grads: &mut [f32],
-        dx: Option<&mut [f32]>,
+        mut dx: Option<&mut [f32]>,
     ) {
         let batch = ws.batch;
         let n_layers = self.n_layers();
@@ -231,28 +231,16 @@ impl Mlp {
                     *g += *d;
                 }
             }
-            if l > 0 {
-                let w = &params[off..off + n_out * n_in];
-                let d_prev = &mut d_before[l - 1][..];
-                // d_prev = delta * W  (batch x n_in), then times the activation derivative.
-                unsafe {
-                    matrixmultiply::sgemm(
-                        batch,
-                        n_out,
-                        n_in,
-                        1.0,
-                        delta.as_ptr(),
-                        n_out as isize,
-                        1,
-                        w.as_ptr(),
-                        n_in as isize,
-                        1,
-                        0.0,
-                        d_prev.as_mut_ptr(),
-                        n_in as isize,
-                        1,
-                    );
+            let w = &params[off..off + n_out * n_in];
+            if l == 0 {
+                if let Some(dx) = dx.as_deref_mut() {
+                    debug_assert_eq!(dx.len(), batch * n_in);
+                    back_through_weights(delta, w, batch, n_out, n_in, dx);
                 }
+            } else {
+                let d_prev = &mut d_before[l - 1][..];
+                // d_prev = delta * W, then times the activation derivative.
+                back_through_weights(delta, w, batch, n_out, n_in, d_prev);
                 let a_prev = &ws.acts[l - 1];
                 match self.activation {
                     Activation::Tanh => {
@@ -270,31 +258,31 @@ impl Mlp {
                 }
             }
         }
-        if let Some(dx) = dx {
-            // delta_0 * W_0 (batch x n_in), once the loop has filled delta_0.
-            let (n_in, n_out) = (self.sizes[0], self.sizes[1]);
-            let w = &params[..n_out * n_in];
-            let delta = &ws.deltas[0][..];
-            debug_assert_eq!(dx.len(), batch * n_in);
-            unsafe {
-                matrixmultiply::sgemm(
-                    batch,
-                    n_out,
-                    n_in,
-                    1.0,
-                    delta.as_ptr(),
-                    n_out as isize,
-                    1,
-                    w.as_ptr(),
-                    n_in as isize,
-                    1,
-                    0.0,
-                    dx.as_mut_ptr(),
-                    n_in as isize,
-                    1,
-                );
-            }
-        }
+    }
+}
+
+/// `out = delta W` (`batch x n_in`): a layer's output gradient `delta` (`batch x n_out`)
+/// carried back through its weights `W` (`n_out x n_in`) to its input.
+fn back_through_weights(delta: &[f32], w: &[f32], batch: usize, n_out: usize, n_in: usize, out: &mut [f32]) {
+    debug_assert!(delta.len() >= batch * n_out && w.len() >= n_out * n_in && out.len() >= batch * n_in);
+    // Safety: the three slices hold the rows and columns sgemm reads and writes (above).
+    unsafe {
+        matrixmultiply::sgemm(
+            batch,
+            n_out,
+            n_in,
+            1.0,
+            delta.as_ptr(),
+            n_out as isize,
+            1,
+            w.as_ptr(),
+            n_in as isize,
+            1,
+            0.0,
+            out.as_mut_ptr(),
+            n_in as isize,
+            1,
+        );
     }
 }
 

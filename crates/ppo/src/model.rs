@@ -37,6 +37,16 @@ impl ActorWorkspace {
     }
 }
 
+/// A recurrent actor's MLP input: each row of `obs` (`od` wide) followed by the same row
+/// of the GRU states `h` (`nh` wide), into `out`.
+pub(crate) fn join_rows(obs: &[f32], od: usize, h: &[f32], nh: usize, out: &mut Vec<f32>) {
+    out.clear();
+    for (x, s) in obs.chunks_exact(od).zip(h.chunks_exact(nh)) {
+        out.extend_from_slice(x);
+        out.extend_from_slice(s);
+    }
+}
+
 impl ActorCritic {
     /// Shapes for `obs_dim` inputs and `act_dim` actions from `cfg.net_arch` and
     /// `cfg.activation`.
@@ -97,17 +107,12 @@ impl ActorCritic {
         };
         let (od, nh) = (self.obs_dim(), g.hidden);
         debug_assert_eq!(hidden.len(), batch * nh);
-        ws.input.resize(batch * (od + nh), 0.0);
         let mut next = [0.0f32; crate::gru::MAX_HIDDEN];
-        for k in 0..batch {
-            let x = &obs[k * od..(k + 1) * od];
-            let h = &mut hidden[k * nh..(k + 1) * nh];
+        for (x, h) in obs.chunks_exact(od).zip(hidden.chunks_exact_mut(nh)) {
             g.step(pg, x, h, &mut ws.gru, &mut next[..nh]);
             h.copy_from_slice(&next[..nh]);
-            let row = &mut ws.input[k * (od + nh)..(k + 1) * (od + nh)];
-            row[..od].copy_from_slice(x);
-            row[od..].copy_from_slice(h);
         }
+        join_rows(obs, od, hidden, nh, &mut ws.input);
         self.actor.forward(pm, &ws.input, batch, &mut ws.mlp);
     }
     /// Action size.

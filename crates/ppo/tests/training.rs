@@ -311,18 +311,33 @@ fn imitation_anneals_to_plain_ppo_and_resumes_bit_identically() {
     // Imitation runs for the first half of the steps, then stops.
     assert!(logs[..2].iter().all(|l| l.bc_loss.is_some()), "{logs:?}");
     assert!(logs[3..].iter().all(|l| l.bc_loss.is_none()), "{logs:?}");
-    let dir = tmp_dir("resume-bc");
-    let mut first = Trainer::new(cfg, imitate_factory(), None, 3).unwrap();
-    for _ in 0..2 {
+    let resumed = trained_across_a_resume(cfg, imitate_factory, 3, "resume-bc", 2, 6, total);
+    assert!(straight.params() == resumed.params(), "weights differ after resume");
+}
+
+/// A trainer of `cfg` (seed `seed`) run for `before` updates, saved to a checkpoint,
+/// dropped, resumed from it and run on to `after` updates (each of a `total`-step run).
+fn trained_across_a_resume(
+    cfg: PpoConfig,
+    factory: fn() -> Box<trinav_ppo::EnvFactory>,
+    seed: u64,
+    name: &str,
+    before: usize,
+    after: usize,
+    total: u64,
+) -> Trainer {
+    let dir = tmp_dir(name);
+    let mut first = Trainer::new(cfg, factory(), None, seed).unwrap();
+    for _ in 0..before {
         first.update(total).unwrap();
     }
     first.save_checkpoint(&dir.join("ck"), &serde_json::Value::Null).unwrap();
     drop(first);
-    let (mut resumed, _) = Trainer::resume(&dir.join("ck"), imitate_factory(), None).unwrap();
-    for _ in 2..6 {
+    let (mut resumed, _) = Trainer::resume(&dir.join("ck"), factory(), None).unwrap();
+    for _ in before..after {
         resumed.update(total).unwrap();
     }
-    assert!(straight.params() == resumed.params(), "weights differ after resume");
+    resumed
 }
 
 #[test]
@@ -698,17 +713,7 @@ fn recurrent_training_resumes_bit_identically_whatever_the_thread_count() {
     };
     let straight = run(1);
     assert!(straight == run(2), "1 vs 2 threads");
-    let dir = tmp_dir("resume-recurrent");
-    let mut first = Trainer::new(recurrent_cfg(), cue_factory(), None, 5).unwrap();
-    for _ in 0..2 {
-        first.update(total).unwrap();
-    }
-    first.save_checkpoint(&dir.join("ck"), &serde_json::json!({})).unwrap();
-    drop(first);
-    let (mut resumed, _) = Trainer::resume(&dir.join("ck"), cue_factory(), None).unwrap();
-    for _ in 2..6 {
-        resumed.update(total).unwrap();
-    }
+    let resumed = trained_across_a_resume(recurrent_cfg(), cue_factory, 5, "resume-recurrent", 2, 6, total);
     assert!(straight == resumed.params(), "weights differ after resume");
 }
 

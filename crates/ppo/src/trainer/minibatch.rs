@@ -263,11 +263,7 @@ fn actor_loss_grad(
             carry.clone_from(&mb.carry);
             carry.resize(rows, false);
             g.forward(pg, obs, h_init, carry, tape);
-            input.resize(rows * (od + nh), 0.0);
-            for (k, row) in input.chunks_exact_mut(od + nh).enumerate() {
-                row[..od].copy_from_slice(&obs[k * od..(k + 1) * od]);
-                row[od..].copy_from_slice(&tape.output()[k * nh..(k + 1) * nh]);
-            }
+            crate::model::join_rows(obs, od, tape.output(), nh, input);
             &input[..]
         }
         None => obs,

@@ -96,20 +96,8 @@ fn minibatch_gradient_matches_finite_differences() {
             let mut w = GradWorkspace::new(&model, b);
             minibatch_gradient(&model, p, &mb, c, &mut w, &mut g).loss
         };
-        let eps = 1e-3f32;
-        for i in 0..params.len() {
-            let mut p = params.clone();
-            p[i] += eps;
-            let lp = loss(&p);
-            p[i] -= 2.0 * eps;
-            let lm = loss(&p);
-            let fd = (lp - lm) / (2.0 * eps as f64);
-            let g = grads[i] as f64;
-            assert!(
-                (fd - g).abs() <= 2e-3 + 2e-2 * g.abs(),
-                "param {i} ({clip_vf:?}, bc {bc}, mirror {mirror}, anchor {anchor}): {g} vs fd {fd}"
-            );
-        }
+        let case = format!("{clip_vf:?}, bc {bc}, mirror {mirror}, anchor {anchor}");
+        assert_matches_finite_differences(&params, &grads, loss, &case);
     }
 }
 
@@ -176,15 +164,26 @@ fn recurrent_minibatch_gradient_matches_finite_differences() {
     };
     let gru = model.split_actor(model.split(&params).0).1.len();
     assert!(gru > 0);
+    assert_matches_finite_differences(&params, &grads, loss, "recurrent");
+}
+
+/// Every component of `grads` against the central finite difference of `loss` at
+/// `params` (step 1e-3), within 2e-3 + 2 % of the analytic value.
+fn assert_matches_finite_differences(
+    params: &[f32],
+    grads: &[f32],
+    loss: impl Fn(&[f32]) -> f64,
+    case: &str,
+) {
     let eps = 1e-3f32;
     for i in 0..params.len() {
-        let mut p = params.clone();
+        let mut p = params.to_vec();
         p[i] += eps;
         let lp = loss(&p);
         p[i] -= 2.0 * eps;
         let lm = loss(&p);
         let fd = (lp - lm) / (2.0 * eps as f64);
         let g = grads[i] as f64;
-        assert!((fd - g).abs() <= 2e-3 + 2e-2 * g.abs(), "param {i}: {g} vs fd {fd}");
+        assert!((fd - g).abs() <= 2e-3 + 2e-2 * g.abs(), "param {i} ({case}): {g} vs fd {fd}");
     }
 }
