@@ -16,8 +16,11 @@ use trinav_sim::{DynamicsKind, Level, Scenario, Suite, SuiteSize};
 /// Arguments of `trinav eval`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// Methods, comma-separated (built-in: ppo-nomap, ppo-nomap-sshape, ppo-standard,
-    /// ppo-enhanced, ppo-avoid, mpc, dwa, apf, oracle, goal; or policy:DIR[+sshape]; a classical
+    /// Methods, comma-separated (built-in: the shipped policies ppo-nomap, ppo-nomap-sshape,
+    /// ppo-standard, ppo-enhanced, ppo-avoid, ppo-lab, ppo-standard-dagger,
+    /// ppo-enhanced-dagger, ppo-nomap-mix, ppo-nomap-sshape-mix, ppo-trinav; the classical
+    /// mpc, dwa, apf, track-search, goal; the references oracle, oracle-seen,
+    /// oracle-seen-still; or policy:DIR[+sshape]; a classical
     /// planner takes a TOML config as NAME:FILE.toml and S-shape as NAME+sshape; any method
     /// is kept inside the workspace as NAME+fence).
     #[arg(

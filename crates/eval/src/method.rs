@@ -53,6 +53,9 @@ pub enum MethodId {
     /// Sees the obstacles its beams have returned, whole but standing still where each
     /// was last returned (what knowing their motion is worth, against `OracleSeen`).
     OracleSeenStill,
+    /// The oracle's search over the moving discs a particle filter tracks from the
+    /// readings alone (beyond the paper; a sensing planner).
+    TrackSearch,
     /// Steers at the target, blind (a reference).
     Goal,
 }
@@ -61,7 +64,7 @@ use MethodId as M;
 
 impl MethodId {
     /// Every built-in method, learned ones first in the paper's table order.
-    pub const ALL: [MethodId; 18] = [
+    pub const ALL: [MethodId; 19] = [
         M::PpoNoMap,
         M::PpoNoMapSshape,
         M::PpoStandard,
@@ -79,6 +82,7 @@ impl MethodId {
         M::Oracle,
         M::OracleSeen,
         M::OracleSeenStill,
+        M::TrackSearch,
         M::Goal,
     ];
 
@@ -108,6 +112,7 @@ impl MethodId {
             M::Oracle => "oracle",
             M::OracleSeen => "oracle-seen",
             M::OracleSeenStill => "oracle-seen-still",
+            M::TrackSearch => "track-search",
             M::Goal => "goal",
         }
     }
@@ -133,6 +138,7 @@ impl MethodId {
             M::Oracle => "Oracle",
             M::OracleSeen => "Oracle, seen obstacles only",
             M::OracleSeenStill => "Oracle, seen obstacles standing still",
+            M::TrackSearch => "Search on tracked discs (beyond the paper)",
             M::Goal => "Goal (blind)",
         }
     }

@@ -25,7 +25,7 @@ use trinav_nav::presets::preset;
 use trinav_nav::LearnedPlanner;
 use trinav_planners::{
     Apf, ApfConfig, Dwa, DwaConfig, Geofence, GeofenceConfig, Mpc, MpcConfig, Oracle, OracleConfig,
-    OracleSeen, Rect, SShape, SShapeConfig, Shield, ShieldConfig,
+    OracleSeen, Rect, SShape, SShapeConfig, Shield, ShieldConfig, TrackSearch, TrackSearchConfig,
 };
 use trinav_ppo::Policy;
 use trinav_sim::Scenario;
@@ -128,6 +128,9 @@ fn classical(name: &str, file: Option<&str>) -> Result<Option<Box<dyn Planner>>>
         }
         Some(MethodId::OracleSeenStill) => {
             boxed(OracleSeen::still(planner_config::<OracleConfig>(file)?).map_err(ctx)?)
+        }
+        Some(MethodId::TrackSearch) => {
+            boxed(TrackSearch::new(planner_config::<TrackSearchConfig>(file)?).map_err(ctx)?)
         }
         _ => return Ok(None),
     }))

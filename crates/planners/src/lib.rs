@@ -9,6 +9,8 @@
 //! - [`Dwa`] — Dynamic Window Approach on the same range-derived points.
 //! - [`Apf`] — Artificial Potential Field with a heading controller.
 //! - [`Oracle`] — sees every obstacle's true shape and motion (an upper bound).
+//! - [`TrackSearch`] — the oracle's search over the moving discs a [`Tracker`] infers from
+//!   the readings alone (beyond the paper).
 //! - [`SShape`] — the paper's S-shape active-sensing wrapper around any planner.
 //! - [`Geofence`] — keeps any planner inside the workspace (beyond the paper).
 //! - [`Shield`] — a minimal-intervention safety filter on the range-derived points around
@@ -28,6 +30,8 @@ pub mod oracle;
 pub mod oracle_seen;
 pub mod s_shape;
 pub mod shield;
+pub mod track_search;
+pub mod tracker;
 mod unicycle;
 
 pub use apf::{Apf, ApfConfig};
@@ -39,6 +43,8 @@ pub use oracle::{Oracle, OracleConfig};
 pub use oracle_seen::{OracleSeen, SeenSet, SeenView, StillSet};
 pub use s_shape::{SShape, SShapeConfig};
 pub use shield::{SafetyFilter, Shield, ShieldConfig};
+pub use track_search::{TrackSearch, TrackSearchConfig};
+pub use tracker::{TrackEstimate, TrackedDisc, TrackedWorld, Tracker, TrackerConfig};
 
 /// What the unit tests of several planners build their inputs from.
 #[cfg(test)]

@@ -3,7 +3,7 @@
 
 use trinav_core::Planner;
 use trinav_planners::{
-    Apf, ApfConfig, Dwa, DwaConfig, Mpc, MpcConfig, Oracle, OracleConfig, SShape, SShapeConfig,
+    Apf, ApfConfig, Dwa, DwaConfig, Mpc, MpcConfig, Oracle, OracleConfig, SShape, SShapeConfig, TrackSearch,
 };
 use trinav_sim::{run_episode, DynamicsKind, Scenario, Sim, SimOptions, Termination};
 
@@ -23,6 +23,7 @@ fn planners() -> Vec<Box<dyn Planner>> {
         Box::new(Dwa::new(DwaConfig::default()).unwrap()),
         Box::new(Apf::new(ApfConfig::default()).unwrap()),
         Box::new(Oracle::new(OracleConfig::default()).unwrap()),
+        Box::new(TrackSearch::new(Default::default()).unwrap()),
         Box::new(SShape::new(SShapeConfig::default(), Mpc::new(MpcConfig::default()).unwrap()).unwrap()),
         Box::new(SShape::new(SShapeConfig::default(), Dwa::new(DwaConfig::default()).unwrap()).unwrap()),
     ]
@@ -94,6 +95,10 @@ fn sparse_planners_give_the_same_commands_without_the_oracle() {
         (
             Box::new(Apf::new(ApfConfig::default()).unwrap()),
             Box::new(Apf::new(ApfConfig::default()).unwrap()),
+        ),
+        (
+            Box::new(TrackSearch::new(Default::default()).unwrap()),
+            Box::new(TrackSearch::new(Default::default()).unwrap()),
         ),
     ];
     for (with, without) in sparse.iter_mut() {

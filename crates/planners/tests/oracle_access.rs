@@ -3,7 +3,7 @@
 
 use trinav_core::{Beam, Circle, Planner, PlannerInput, Pose2, Shape, Vec2, WorldOracle};
 use trinav_planners::{
-    Apf, ApfConfig, Dwa, DwaConfig, Mpc, MpcConfig, Oracle, OracleConfig, SShape, SShapeConfig,
+    Apf, ApfConfig, Dwa, DwaConfig, Mpc, MpcConfig, Oracle, OracleConfig, SShape, SShapeConfig, TrackSearch,
 };
 
 struct Static(Vec<Shape>);
@@ -69,6 +69,7 @@ fn sparse_planners_ignore_the_oracle() {
         Box::new(Dwa::new(DwaConfig::default()).unwrap()),
         Box::new(Apf::new(ApfConfig::default()).unwrap()),
         Box::new(SShape::new(SShapeConfig::default(), Mpc::new(MpcConfig::default()).unwrap()).unwrap()),
+        Box::new(TrackSearch::new(Default::default()).unwrap()),
     ];
     for p in planners.iter_mut() {
         let without = commands(p.as_mut(), None);
