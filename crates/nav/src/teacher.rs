@@ -2,7 +2,7 @@
 //! `PpoConfig::bc_coef`): the oracle planner, asked for its command in every state the
 //! student visits (DAgger labels), knowing either the whole world or only what the beams
 //! have returned so far (in motion, or standing still where each was last returned); or
-//! `mpc+shield+fence`, which knows only the vehicle's own readings.
+//! `mpc+shield+fence` or `track-search`, which know only the vehicle's own readings.
 //!
 //! The student drives; the teacher never acts. After each step the teacher's internal
 //! yaw-rate model is advanced with the command that was applied
@@ -13,7 +13,7 @@ use serde::{Deserialize, Serialize};
 use trinav_core::{ConfigError, Planner};
 use trinav_planners::{
     Geofence, GeofenceConfig, Mpc, MpcConfig, Oracle, OracleConfig, Rect, SeenSet, Shield, ShieldConfig,
-    StillSet,
+    StillSet, TrackSearch, TrackSearchConfig,
 };
 use trinav_sim::Sim;
 
@@ -38,6 +38,10 @@ pub enum TeacherKnowledge {
     /// whether or not a label is asked, so its memory of returns is the one it would keep
     /// flying. A student with the same readings could in principle reproduce all of it.
     Sensing,
+    /// Nothing but the vehicle's own readings: the `track-search` planner (the oracle's
+    /// search on the discs a particle filter tracks from the readings, default settings),
+    /// taking in every step's readings; its yaw-rate model follows the applied commands.
+    Tracked,
 }
 
 /// The teacher of the imitation term.
@@ -68,6 +72,7 @@ pub struct Teacher {
     seen: SeenSet,
     still: StillSet,
     sensing: Option<(SensingPlanner, f64)>,
+    tracked: Option<(TrackSearch, f64)>,
 }
 
 impl std::fmt::Debug for Teacher {
@@ -87,6 +92,7 @@ impl Teacher {
             seen: SeenSet::default(),
             still: StillSet::default(),
             sensing: None,
+            tracked: None,
         })
     }
 
@@ -109,12 +115,26 @@ impl Teacher {
             self.sensing = Some((planner, 0.0));
             self.plan(sim);
         }
+        if self.knows == TeacherKnowledge::Tracked {
+            let (planner, _) = self.tracked.get_or_insert_with(|| {
+                (
+                    TrackSearch::new(TrackSearchConfig::default())
+                        .expect("default track-search settings are valid"),
+                    0.0,
+                )
+            });
+            planner.reset();
+            self.plan(sim);
+        }
     }
 
     /// Records the command `cmd` (rad/s, within bounds) that `sim` has just applied for
     /// one step, and what its beams returned after it.
     pub fn after_step(&mut self, cmd: f64, sim: &Sim) {
         self.oracle.commit(cmd, sim.scenario().vehicle.dt);
+        if let Some((p, _)) = &mut self.tracked {
+            p.commit(cmd, sim.scenario().vehicle.dt);
+        }
         self.mark_returns(sim);
         if sim.termination().is_none() {
             self.plan(sim);
@@ -130,19 +150,24 @@ impl Teacher {
         }
     }
 
-    /// The sensing planner's command for `sim`'s current state, kept for the label.
+    /// The sensing or tracking planner's command for `sim`'s current state, kept for the
+    /// label.
     fn plan(&mut self, sim: &Sim) {
+        let mut input = sim.planner_input();
+        input.oracle = None;
         if let Some((p, cmd)) = &mut self.sensing {
-            let mut input = sim.planner_input();
-            input.oracle = None;
             *cmd = p.plan(&input);
+        }
+        if let Some((p, cmd)) = &mut self.tracked {
+            *cmd = p.choose(&input);
         }
     }
 
     /// The teacher's command (rad/s) in `sim`'s current state; its own state is unchanged.
     pub fn action(&mut self, sim: &Sim) -> f64 {
-        if let Some((_, cmd)) = &self.sensing {
-            return *cmd;
+        let label = self.sensing.as_ref().map(|(_, c)| *c).or(self.tracked.as_ref().map(|(_, c)| *c));
+        if let Some(cmd) = label {
+            return cmd;
         }
         let mut input = sim.planner_input();
         let seen = self.seen.view(sim.world());

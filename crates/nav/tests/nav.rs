@@ -975,6 +975,46 @@ fn the_sensing_teacher_is_mpc_behind_the_shield_and_the_fence() {
     assert_eq!(got, want);
 }
 
+/// The `tracked` teacher is `track-search`: driven by its own labels, it commands what that
+/// planner commands when it flies the episode itself (noise on, movers about); driven by
+/// another controller it still takes in every step's readings.
+#[test]
+fn the_tracked_teacher_is_track_search() {
+    use trinav_nav::{Teacher, TeacherConfig, TeacherKnowledge};
+    use trinav_planners::TrackSearch;
+    use trinav_sim::{Level, Sim, SimOptions, Suite, SuiteSize};
+    let sc = Suite::Paper.cell(SuiteSize::S5, Level::High, 3);
+    let opts = SimOptions { seed: 5, ..SimOptions::default() };
+    let mut planner = TrackSearch::new(Default::default()).unwrap();
+    let mut sim = Sim::new(&sc, 0, &opts).unwrap();
+    let flown = trinav_sim::run_episode(&mut sim, &mut planner).unwrap();
+    let want: Vec<f64> = flown.records.iter().map(|r| r.r_cmd).collect();
+    let mut teacher =
+        Teacher::new(&TeacherConfig { knows: TeacherKnowledge::Tracked, ..Default::default() }).unwrap();
+    let (lo, hi) = (sc.vehicle.r_min, sc.vehicle.r_max);
+    let fly = |teacher: &mut Teacher, drive: &dyn Fn(usize, f64) -> f64| {
+        let mut sim = Sim::new(&sc, 0, &opts).unwrap();
+        teacher.reset(&sim);
+        let mut labels = Vec::new();
+        while sim.termination().is_none() {
+            let label = teacher.action(&sim);
+            labels.push(label);
+            let r = drive(labels.len() - 1, label);
+            sim.step(r).unwrap();
+            teacher.after_step(r.clamp(lo, hi), &sim);
+        }
+        labels
+    };
+    let got = fly(&mut teacher, &|_, label| label);
+    assert!(want.len() > 20, "{} steps", want.len());
+    assert_eq!(got, want);
+    // A second episode starts afresh: the same labels again.
+    assert_eq!(fly(&mut teacher, &|_, label| label), want);
+    // Driven by a student that turns the other way, the labels differ from its own flight.
+    let other = fly(&mut teacher, &|k, _| if k < 10 { -0.8 } else { 0.8 });
+    assert_ne!(other[..other.len().min(want.len())], want[..other.len().min(want.len())]);
+}
+
 #[test]
 fn command_latency_is_drawn_per_episode_within_its_range() {
     use rand::SeedableRng;
