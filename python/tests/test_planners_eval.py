@@ -81,6 +81,13 @@ def test_planner_objects_plan_and_refuse_bad_input():
     )
     flown = line.simulate(trinav.Planner("oracle-seen", scenario=line), target=0, seed=1, timing=False)
     assert flown["outcome"]["termination"] == "success", "the front beam shows the cylinder in time"
+    # The tracker's search needs nothing but the readings: it plans from readings passed in.
+    track = trinav.Planner("track-search")
+    assert abs(track.plan(0.0, 0.0, 0.0, [None, None, None], (4.0, 0.0))) < 0.1, "nothing seen: straight on"
+    track.reset()
+    assert abs(track.plan(0.0, 0.0, 0.0, [0.4, None, None], (4.0, 0.0))) > 0.5, "a return 0.4 m ahead: turn"
+    flown = line.simulate(trinav.Planner("track-search", scenario=line), target=0, seed=1, timing=False)
+    assert flown["outcome"]["termination"] == "success"
 
 
 def test_learned_planner_and_wrappers_build_from_the_registry():

@@ -34,9 +34,14 @@ pub struct TrackSearch {
 }
 
 impl TrackSearch {
-    /// Validates `cfg`.
+    /// Validates `cfg`; errors name the field as the file writes it (`search.samples`,
+    /// `tracker.gate_m`).
     pub fn new(cfg: TrackSearchConfig) -> Result<Self, ConfigError> {
-        Ok(Self { oracle: Oracle::new(cfg.search)?, tracker: Tracker::new(cfg.tracker)?, discs: Vec::new() })
+        let oracle = Oracle::new(cfg.search).map_err(|e| ConfigError {
+            field: e.field.strip_prefix("oracle.").map_or(e.field.clone(), |f| format!("search.{f}")),
+            ..e
+        })?;
+        Ok(Self { oracle, tracker: Tracker::new(cfg.tracker)?, discs: Vec::new() })
     }
 
     /// The tracker (its tracks after the last step).
@@ -85,5 +90,44 @@ impl TrackSearch {
     /// Records `cmd` (rad/s, already clipped) as applied for the next `dt` seconds.
     pub fn commit(&mut self, cmd: f64, dt: f64) {
         self.oracle.commit(cmd, dt);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_support::input;
+    use trinav_core::{Beam, Pose2};
+
+    #[test]
+    fn it_turns_from_a_return_ahead_and_holds_with_nothing_seen() {
+        let beams = Beam::default_three();
+        let mut p = TrackSearch::new(TrackSearchConfig::default()).unwrap();
+        let pose = Pose2::new(0.0, 0.0, 0.0);
+        assert!(p.plan(&input(0.0, pose, &[None, None, None], &beams)).abs() < 0.1);
+        p.reset();
+        let r = p.plan(&input(0.0, pose, &[Some(0.4), None, None], &beams));
+        assert!(r.abs() > 0.5, "a return 0.4 m ahead: {r}");
+        assert_eq!(p.tracker().track_count(), 1);
+        assert!(!p.discs().is_empty());
+        p.reset();
+        assert_eq!(p.tracker().track_count(), 0);
+        assert_eq!(
+            p.plan(&input(0.0, pose, &[Some(0.4), None, None], &beams)),
+            r,
+            "reset restores the start"
+        );
+    }
+
+    #[test]
+    fn invalid_settings_name_the_field() {
+        let mut cfg = TrackSearchConfig::default();
+        cfg.tracker.gate_m = -1.0;
+        assert_eq!(TrackSearch::new(cfg).unwrap_err().field, "tracker.gate_m");
+        let mut cfg = TrackSearchConfig::default();
+        cfg.search.samples = 1;
+        assert_eq!(TrackSearch::new(cfg).unwrap_err().field, "search.samples");
+        let cfg: Result<TrackSearchConfig, _> = toml::from_str("[tracker]\nparticle = 3\n");
+        assert!(cfg.unwrap_err().to_string().contains("particle"), "unknown fields are refused");
     }
 }
