@@ -39,7 +39,8 @@ pub enum TeacherKnowledge {
     /// flying. A student with the same readings could in principle reproduce all of it.
     Sensing,
     /// Nothing but the vehicle's own readings: the `track-search` planner (the oracle's
-    /// search on the discs a particle filter tracks from the readings, default settings),
+    /// search on the discs a particle filter tracks from the readings; settings in
+    /// `track_search`),
     /// taking in every step's readings; its yaw-rate model follows the applied commands.
     Tracked,
 }
@@ -52,12 +53,22 @@ pub struct TeacherConfig {
     pub knows: TeacherKnowledge,
     /// The oracle planner's settings (default: the `oracle` method's).
     pub oracle: OracleConfig,
+    /// The `tracked` teacher's settings (default: the `track-search` method's; not written
+    /// when default).
+    #[serde(skip_serializing_if = "is_default_track_search")]
+    pub track_search: TrackSearchConfig,
+}
+
+fn is_default_track_search(c: &TrackSearchConfig) -> bool {
+    *c == TrackSearchConfig::default()
 }
 
 impl TeacherConfig {
-    /// Validates the oracle's settings; errors name `teacher.oracle.*`.
+    /// Validates the oracle's and the track search's settings; errors name
+    /// `teacher.oracle.*` and `teacher.track_search.*`.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        self.oracle.validate().map_err(|e| e.within("teacher"))
+        self.oracle.validate().map_err(|e| e.within("teacher"))?;
+        TrackSearch::new(self.track_search).map(|_| ()).map_err(|e| e.within("teacher.track_search"))
     }
 }
 
@@ -68,6 +79,7 @@ type SensingPlanner = Geofence<Shield<Mpc>>;
 /// the sensing planner and its command for the current state.
 pub struct Teacher {
     knows: TeacherKnowledge,
+    track_search: TrackSearchConfig,
     oracle: Oracle,
     seen: SeenSet,
     still: StillSet,
@@ -88,6 +100,7 @@ impl Teacher {
         let oracle = Oracle::new(cfg.oracle).map_err(|e| e.within("teacher"))?;
         Ok(Self {
             knows: cfg.knows,
+            track_search: cfg.track_search,
             oracle,
             seen: SeenSet::default(),
             still: StillSet::default(),
@@ -116,12 +129,9 @@ impl Teacher {
             self.plan(sim);
         }
         if self.knows == TeacherKnowledge::Tracked {
+            let cfg = self.track_search;
             let (planner, _) = self.tracked.get_or_insert_with(|| {
-                (
-                    TrackSearch::new(TrackSearchConfig::default())
-                        .expect("default track-search settings are valid"),
-                    0.0,
-                )
+                (TrackSearch::new(cfg).expect("validated with the teacher's settings"), 0.0)
             });
             planner.reset();
             self.plan(sim);

@@ -1013,6 +1013,13 @@ fn the_tracked_teacher_is_track_search() {
     // Driven by a student that turns the other way, the labels differ from its own flight.
     let other = fly(&mut teacher, &|k, _| if k < 10 { -0.8 } else { 0.8 });
     assert_ne!(other[..other.len().min(want.len())], want[..other.len().min(want.len())]);
+    // Its settings are validated with the teacher's and named by their path.
+    let mut cfg = TeacherConfig { knows: TeacherKnowledge::Tracked, ..Default::default() };
+    cfg.track_search.tracker.particles = 2;
+    assert_eq!(Teacher::new(&cfg).unwrap_err().field, "teacher.track_search.tracker.particles");
+    // Default settings are not written, so existing environment files stay as they are.
+    let text = toml::to_string(&TeacherConfig::default()).unwrap();
+    assert!(!text.contains("track_search"), "{text}");
 }
 
 #[test]

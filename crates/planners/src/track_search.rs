@@ -8,21 +8,37 @@
 //! beams let a tracker recover.
 
 use serde::{Deserialize, Serialize};
-use trinav_core::{ConfigError, Planner, PlannerInput};
+use trinav_core::{error::check_range, Circle, ConfigError, Planner, PlannerInput, Shape, WorldOracle};
 
 use crate::{
     tracker::{TrackedDisc, TrackedWorld, Tracker, TrackerConfig},
-    Oracle, OracleConfig,
+    HitMemory, HitMemoryConfig, Oracle, OracleConfig,
 };
 
 /// Configuration of [`TrackSearch`]: the search's and the tracker's settings.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct TrackSearchConfig {
     /// The search over candidate yaw-rate sequences (the oracle's, default settings).
     pub search: OracleConfig,
     /// The tracker.
     pub tracker: TrackerConfig,
+    /// Recent returns also avoided as they are, standing points (default: those of the
+    /// last 3 s, at most 256): a wall is a line of returns no disc explains.
+    pub points: HitMemoryConfig,
+    /// Radius of each such point for the search (m, default 0.02). Range `[0, 1]`.
+    pub point_radius_m: f64,
+}
+
+impl Default for TrackSearchConfig {
+    fn default() -> Self {
+        Self {
+            search: OracleConfig::default(),
+            tracker: TrackerConfig::default(),
+            points: HitMemoryConfig { duration_s: 3.0, max_points: 256, ..HitMemoryConfig::default() },
+            point_radius_m: 0.02,
+        }
+    }
 }
 
 /// The oracle's search on tracked discs.
@@ -31,6 +47,8 @@ pub struct TrackSearch {
     oracle: Oracle,
     tracker: Tracker,
     discs: Vec<TrackedDisc>,
+    points: HitMemory,
+    point_radius_m: f64,
 }
 
 impl TrackSearch {
@@ -41,7 +59,18 @@ impl TrackSearch {
             field: e.field.strip_prefix("oracle.").map_or(e.field.clone(), |f| format!("search.{f}")),
             ..e
         })?;
-        Ok(Self { oracle, tracker: Tracker::new(cfg.tracker)?, discs: Vec::new() })
+        check_range("point_radius_m", cfg.point_radius_m, 0.0, 1.0)?;
+        let points = HitMemory::new(cfg.points).map_err(|e| ConfigError {
+            field: e.field.strip_prefix("memory.").map_or(e.field.clone(), |f| format!("points.{f}")),
+            ..e
+        })?;
+        Ok(Self {
+            oracle,
+            tracker: Tracker::new(cfg.tracker)?,
+            discs: Vec::new(),
+            points,
+            point_radius_m: cfg.point_radius_m,
+        })
     }
 
     /// The tracker (its tracks after the last step).
@@ -64,6 +93,7 @@ impl Planner for TrackSearch {
         self.oracle.reset();
         self.tracker.clear();
         self.discs.clear();
+        self.points.clear();
     }
 
     fn plan(&mut self, input: &PlannerInput<'_>) -> f64 {
@@ -83,6 +113,13 @@ impl TrackSearch {
         self.tracker.discs(&mut self.discs);
         let world = TrackedWorld { discs: &self.discs, t0: input.t };
         let mut known = *input;
+        if self.points.config().duration_s > 0.0 {
+            self.points.update(input);
+            let with_points =
+                WithPoints { tracked: &world, points: &self.points, radius: self.point_radius_m };
+            known.oracle = Some(&with_points);
+            return self.oracle.choose(&known);
+        }
         known.oracle = Some(&world);
         self.oracle.choose(&known)
     }
@@ -90,6 +127,20 @@ impl TrackSearch {
     /// Records `cmd` (rad/s, already clipped) as applied for the next `dt` seconds.
     pub fn commit(&mut self, cmd: f64, dt: f64) {
         self.oracle.commit(cmd, dt);
+    }
+}
+
+/// The tracked discs and the remembered returns, as standing points.
+struct WithPoints<'a> {
+    tracked: &'a TrackedWorld<'a>,
+    points: &'a HitMemory,
+    radius: f64,
+}
+
+impl WorldOracle for WithPoints<'_> {
+    fn shapes_at(&self, t: f64, out: &mut Vec<Shape>) {
+        self.tracked.shapes_at(t, out);
+        out.extend(self.points.points().iter().map(|h| Shape::Circle(Circle { c: h.p, r: self.radius })));
     }
 }
 
