@@ -100,6 +100,7 @@ fn planners_are_deterministic_across_resets() {
         Box::new(Dwa::new(DwaConfig::default()).unwrap()),
         Box::new(Apf::new(ApfConfig::default()).unwrap()),
         Box::new(Oracle::new(OracleConfig::default()).unwrap()),
+        Box::new(TrackSearch::new(Default::default()).unwrap()),
     ];
     for p in planners.iter_mut() {
         let a = commands(p.as_mut(), Some(&w));
