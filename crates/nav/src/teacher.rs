@@ -40,8 +40,8 @@ pub enum TeacherKnowledge {
     Sensing,
     /// Nothing but the vehicle's own readings: the `track-search` planner (the oracle's
     /// search on the discs a particle filter tracks from the readings; settings in
-    /// `track_search`),
-    /// taking in every step's readings; its yaw-rate model follows the applied commands.
+    /// `track_search`), taking in every step's readings, with its yaw-rate model following
+    /// the applied commands.
     Tracked,
 }
 
@@ -163,6 +163,9 @@ impl Teacher {
     /// The sensing or tracking planner's command for `sim`'s current state, kept for the
     /// label.
     fn plan(&mut self, sim: &Sim) {
+        if self.sensing.is_none() && self.tracked.is_none() {
+            return;
+        }
         let mut input = sim.planner_input();
         input.oracle = None;
         if let Some((p, cmd)) = &mut self.sensing {

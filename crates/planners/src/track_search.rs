@@ -60,17 +60,41 @@ impl TrackSearch {
             ..e
         })?;
         check_range("point_radius_m", cfg.point_radius_m, 0.0, 1.0)?;
-        let points = HitMemory::new(cfg.points).map_err(|e| ConfigError {
-            field: e.field.strip_prefix("memory.").map_or(e.field.clone(), |f| format!("points.{f}")),
-            ..e
-        })?;
+        cfg.points.validate("points")?;
         Ok(Self {
             oracle,
             tracker: Tracker::new(cfg.tracker)?,
             discs: Vec::new(),
-            points,
+            points: HitMemory::new(cfg.points)?,
             point_radius_m: cfg.point_radius_m,
         })
+    }
+
+    /// Takes in the step's readings and returns the command the search gives now, without
+    /// recording it as applied: a teacher labelling the states another controller drives
+    /// calls this, then [`TrackSearch::commit`] with the command that was applied.
+    pub fn choose(&mut self, input: &PlannerInput<'_>) -> f64 {
+        self.tracker.update(input.t, input.pose, input.beams, input.ranges, input.max_range);
+        self.discs.clear();
+        self.tracker.discs(&mut self.discs);
+        // With no duration the memory stays empty (it would otherwise hold this step's
+        // returns), so the search sees the discs alone.
+        if self.points.config().duration_s > 0.0 {
+            self.points.update(input);
+        }
+        let world = WithPoints {
+            tracked: TrackedWorld { discs: &self.discs, t0: input.t },
+            points: &self.points,
+            radius: self.point_radius_m,
+        };
+        let mut known = *input;
+        known.oracle = Some(&world);
+        self.oracle.choose(&known)
+    }
+
+    /// Records `cmd` (rad/s, already clipped) as applied for the next `dt` seconds.
+    pub fn commit(&mut self, cmd: f64, dt: f64) {
+        self.oracle.commit(cmd, dt);
     }
 
     /// The tracker (its tracks after the last step).
@@ -103,36 +127,9 @@ impl Planner for TrackSearch {
     }
 }
 
-impl TrackSearch {
-    /// Takes in the step's readings and returns the command the search gives now, without
-    /// recording it as applied: a teacher labelling the states another controller drives
-    /// calls this, then [`TrackSearch::commit`] with the command that was applied.
-    pub fn choose(&mut self, input: &PlannerInput<'_>) -> f64 {
-        self.tracker.update(input.t, input.pose, input.beams, input.ranges, input.max_range);
-        self.discs.clear();
-        self.tracker.discs(&mut self.discs);
-        let world = TrackedWorld { discs: &self.discs, t0: input.t };
-        let mut known = *input;
-        if self.points.config().duration_s > 0.0 {
-            self.points.update(input);
-            let with_points =
-                WithPoints { tracked: &world, points: &self.points, radius: self.point_radius_m };
-            known.oracle = Some(&with_points);
-            return self.oracle.choose(&known);
-        }
-        known.oracle = Some(&world);
-        self.oracle.choose(&known)
-    }
-
-    /// Records `cmd` (rad/s, already clipped) as applied for the next `dt` seconds.
-    pub fn commit(&mut self, cmd: f64, dt: f64) {
-        self.oracle.commit(cmd, dt);
-    }
-}
-
 /// The tracked discs and the remembered returns, as standing points.
 struct WithPoints<'a> {
-    tracked: &'a TrackedWorld<'a>,
+    tracked: TrackedWorld<'a>,
     points: &'a HitMemory,
     radius: f64,
 }

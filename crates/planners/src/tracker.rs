@@ -223,6 +223,23 @@ impl Moments {
     }
 }
 
+/// A standard normal draw per axis, x first.
+fn normal2(rng: &mut ChaCha8Rng) -> Vec2 {
+    let x: f64 = rng.sample(StandardNormal);
+    let y: f64 = rng.sample(StandardNormal);
+    Vec2::new(x, y)
+}
+
+/// `v` scaled back to `vmax` if faster: the prior bounds the speed of every hypothesis.
+fn cap_speed(v: Vec2, vmax: f64) -> Vec2 {
+    let s = v.norm();
+    if s > vmax {
+        v * (vmax / s)
+    } else {
+        v
+    }
+}
+
 /// Moving-disc tracks from range readings (see the module docs).
 #[derive(Debug, Clone)]
 pub struct Tracker {
@@ -321,12 +338,7 @@ impl Tracker {
             for p in &mut tr.particles {
                 p.c = p.c + p.v * dt;
                 if p.moving && sd > 0.0 {
-                    let ax: f64 = self.rng.sample(StandardNormal);
-                    let ay: f64 = self.rng.sample(StandardNormal);
-                    let v = p.v + Vec2::new(ax, ay) * sd;
-                    // The prior bounds the speed: a faster hypothesis is scaled back to it.
-                    let s = v.norm();
-                    p.v = if s > vmax { v * (vmax / s) } else { v };
+                    p.v = cap_speed(p.v + normal2(&mut self.rng) * sd, vmax);
                 }
             }
         }
@@ -440,17 +452,11 @@ impl Tracker {
         }
         let (rmin, rmax, vmax) = (self.cfg.radius_min_m, self.cfg.radius_max_m, self.cfg.speed_max);
         for p in &mut self.scratch {
-            let jx: f64 = self.rng.sample(StandardNormal);
-            let jy: f64 = self.rng.sample(StandardNormal);
-            p.c = p.c + Vec2::new(jx, jy) * 0.01;
+            p.c = p.c + normal2(&mut self.rng) * 0.01;
             let jr: f64 = self.rng.sample(StandardNormal);
             p.r = (p.r + 0.005 * jr).clamp(rmin, rmax);
             if p.moving {
-                let vx: f64 = self.rng.sample(StandardNormal);
-                let vy: f64 = self.rng.sample(StandardNormal);
-                let v = p.v + Vec2::new(vx, vy) * 0.02;
-                let s = v.norm();
-                p.v = if s > vmax { v * (vmax / s) } else { v };
+                p.v = cap_speed(p.v + normal2(&mut self.rng) * 0.02, vmax);
             }
         }
         std::mem::swap(&mut self.tracks[j].particles, &mut self.scratch);
